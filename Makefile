@@ -1,0 +1,81 @@
+# Suffusion DEM-PFV pipeline: build, test, bench, experiments.
+# `make` builds lib/ into build/libsuffusion.a and every tools/<t>.cpp into bin/<t>.
+# `make deps` installs the Debian packages (run as root or with sudo); every build target relies on it.
+SHELL := bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := all
+
+CXX      ?= g++
+OPT      ?= -O3
+CXXFLAGS ?= $(OPT) -g -std=c++17 -Wall -Wextra -Wpedantic -Wno-unused-parameter -fopenmp -MMD -MP
+CPPFLAGS += -Ilib -I/usr/include/eigen3 -I/usr/include/hdf5/serial -I/usr/include/suitesparse -DEIGEN_NO_DEBUG
+LDLIBS   += -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5 -lcholmod -lgmp -lmpfr -fopenmp -lpthread
+
+# Debian packages the project needs (build, tests, plots, inspection).
+DEB_PACKAGES := g++ make libeigen3-dev libcgal-dev libsuitesparse-dev libhdf5-dev hdf5-tools \
+  nlohmann-json3-dev libgtest-dev libboost-dev libgmp-dev libmpfr-dev gnuplot-nox pkg-config
+
+BUILD := build
+LIB_SRC   := $(wildcard lib/*.cpp)
+LIB_OBJ   := $(LIB_SRC:%.cpp=$(BUILD)/obj/%.o)
+TOOL_SRC  := $(wildcard tools/*.cpp)
+TOOLS     := $(TOOL_SRC:tools/%.cpp=bin/%)
+TEST_SRC  := $(wildcard tests/unit/*.cpp)
+TEST_OBJ  := $(TEST_SRC:%.cpp=$(BUILD)/obj/%.o)
+BENCH_SRC := $(wildcard tests/bench/*.cpp)
+BENCH_BIN := $(BENCH_SRC:tests/bench/%.cpp=$(BUILD)/bench/%)
+LIBA := $(BUILD)/libsuffusion.a
+DEPS_STAMP := $(BUILD)/.deps-ok
+
+.PHONY: all deps test unit-test bench clean default
+all: $(TOOLS)
+
+deps: $(DEPS_STAMP)
+$(DEPS_STAMP): Makefile
+	@missing=$$(for p in $(DEB_PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "deps: installing missing Debian packages:" $$missing; \
+	  SUDO=; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+	@mkdir -p $(BUILD) && touch $@
+
+$(BUILD)/obj/%.o: %.cpp | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c $< -o $@
+
+$(LIBA): $(LIB_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+bin/%: $(BUILD)/obj/tools/%.o $(LIBA)
+	@mkdir -p bin
+	$(CXX) $(CXXFLAGS) $< $(LIBA) $(LDLIBS) -o $@
+
+$(BUILD)/unit_tests: $(TEST_OBJ) $(LIBA)
+	$(CXX) $(CXXFLAGS) $(TEST_OBJ) $(LIBA) $(LDLIBS) -lgtest -lgtest_main -o $@
+
+$(BUILD)/bench/%: $(BUILD)/obj/tests/bench/%.o $(LIBA)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) $< $(LIBA) $(LDLIBS) -o $@
+
+# One test file alone, for quick iteration: make build/test_contact_law
+$(BUILD)/test_%: $(BUILD)/obj/tests/unit/test_%.o $(LIBA)
+	$(CXX) $(CXXFLAGS) $< $(LIBA) $(LDLIBS) -lgtest -lgtest_main -o $@
+
+unit-test: $(BUILD)/unit_tests
+	$(BUILD)/unit_tests
+
+# `make test`: unit tests, then the pipeline tests (tests/pipeline/test_*.sh run the real tools on
+# tiny samples), then one closing line "test: N passed, M failed".
+test: $(BUILD)/unit_tests $(TOOLS)
+	bash tests/run_all.sh
+
+
+bench: $(TOOLS) $(BENCH_BIN)
+	bash tests/bench/run_bench.sh
+
+clean:
+	rm -rf $(BUILD)/obj $(BUILD)/unit_tests $(BUILD)/bench $(BUILD)/libsuffusion.a bin
+
+-include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(TOOL_SRC:tools/%.cpp=$(BUILD)/obj/tools/%.d) $(BENCH_SRC:tests/bench/%.cpp=$(BUILD)/obj/tests/bench/%.d)

@@ -1,0 +1,58 @@
+// Configuration (io layer): every numerical knob is a declared parameter with a default, a unit, a
+// documented meaning and an allowed range. Parameters live in sections (`dem`, `pack`, `compress`,
+// `flow`, ...). A parameter struct declares its fields once with `declare(ConfigSchema&)`; the
+// schema then reads JSON (nested: {"section": {"key": value}}), `--set key=value` overrides
+// (key = "section.key", or a bare "key" when it is unique among the tool's sections), rejects
+// unknown keys and out-of-range values with a message naming the key, the value and the range,
+// writes the effective config back as JSON, and generates the help text.
+#pragma once
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace suff {
+
+class ConfigSchema {
+ public:
+  // Numbers: the value must lie in [min, max] (use +-infinity for an open side).
+  void add(const std::string& section, const std::string& key, double* field, const std::string& unit,
+           const std::string& doc, double min, double max);
+  void add(const std::string& section, const std::string& key, int64_t* field, const std::string& unit,
+           const std::string& doc, int64_t min, int64_t max);
+  void add(const std::string& section, const std::string& key, bool* field, const std::string& doc);
+  // Strings: if `choices` is not empty the value must be one of them.
+  void add(const std::string& section, const std::string& key, std::string* field, const std::string& doc,
+           const std::vector<std::string>& choices = {});
+
+  // Sections that other tools use: present in a config file, they are ignored rather than rejected.
+  static const std::vector<std::string>& known_sections();
+
+  // Apply a nested JSON object; `origin` (a file name) is used in error messages.
+  // Sections of other tools (known_sections) are ignored; unknown sections and keys are errors;
+  // keys starting with '_' (comments) are ignored.
+  void apply_json(const nlohmann::json& j, const std::string& origin);
+  // Apply only the given sections of j if present (used to inherit e.g. `dem` from the input state).
+  void apply_sections(const nlohmann::json& j, const std::vector<std::string>& sections,
+                      const std::string& origin);
+  // Apply "key=value" from the command line.
+  void apply_set(const std::string& key_equals_value);
+  // Effective configuration as nested JSON.
+  nlohmann::json to_json() const;
+  // Help text: one line per parameter with default, unit, range and meaning.
+  std::string help() const;
+  std::vector<std::string> sections() const;
+
+ private:
+  struct Entry {
+    std::string section, key, unit, doc, type;
+    std::function<void(const nlohmann::json&, const std::string& where)> set;
+    std::function<nlohmann::json()> get;
+    std::string range;
+  };
+  std::vector<Entry> entries_;
+  Entry* find(const std::string& section, const std::string& key);
+  bool find_section(const std::string& section) const;
+};
+
+}  // namespace suff

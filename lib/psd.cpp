@@ -1,0 +1,80 @@
+#include "psd.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "errors.h"
+
+namespace suff {
+
+Psd::Psd(std::vector<double> d, std::vector<double> f, std::string origin) : d_(std::move(d)), f_(std::move(f)) {
+  if (d_.size() < 2 || d_.size() != f_.size())
+    throw InputError(origin + ": a PSD needs at least two rows of diameter and passing");
+  for (size_t k = 0; k < d_.size(); ++k) {
+    if (!(d_[k] > 0) || !std::isfinite(d_[k]))
+      throw InputError(origin + ": row " + std::to_string(k + 1) + ": diameter must be positive");
+    if (!(f_[k] >= 0 && f_[k] <= 1))
+      throw InputError(origin + ": row " + std::to_string(k + 1) + ": passing must be in [0, 1]");
+    if (k > 0 && !(d_[k] > d_[k - 1]))
+      throw InputError(origin + ": row " + std::to_string(k + 1) + ": diameters must increase");
+    if (k > 0 && f_[k] < f_[k - 1])
+      throw InputError(origin + ": row " + std::to_string(k + 1) + ": passing must not decrease");
+  }
+  if (f_.front() != 0 || f_.back() != 1)
+    throw InputError(origin + ": passing must start at 0 and end at 1");
+  // Number weight on a segment [a,b] with constant mass density c = dF/dd:
+  // n(d) ~ c / d^3  ->  integral = c/2 (1/a^2 - 1/b^2).
+  number_cdf_.assign(d_.size(), 0.0);
+  for (size_t k = 1; k < d_.size(); ++k) {
+    double a = d_[k - 1], b = d_[k], c = (f_[k] - f_[k - 1]) / (b - a);
+    number_cdf_[k] = number_cdf_[k - 1] + 0.5 * c * (1 / (a * a) - 1 / (b * b));
+  }
+}
+
+Psd Psd::read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot open PSD table " + path);
+  std::vector<double> d, f;
+  std::string line;
+  int lineno = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) {  // first non-comment line is the header
+      header = true;
+      if (line.find("diameter") != std::string::npos) continue;
+    }
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ls(line);
+    double a, b;
+    if (!(ls >> a >> b))
+      throw InputError(path + ": line " + std::to_string(lineno) + ": expected `diameter_m,passing`");
+    d.push_back(a);
+    f.push_back(b);
+  }
+  return Psd(d, f, path);
+}
+
+double Psd::diameter_at(double p) const {
+  for (size_t k = 1; k < d_.size(); ++k)
+    if (f_[k] >= p && f_[k] > f_[k - 1])
+      return d_[k - 1] + (p - f_[k - 1]) / (f_[k] - f_[k - 1]) * (d_[k] - d_[k - 1]);
+  return d_.back();
+}
+
+double Psd::sample_by_number(double u) const {
+  double target = u * number_cdf_.back();
+  size_t k = 1;
+  while (k + 1 < d_.size() && number_cdf_[k] < target) ++k;
+  double a = d_[k - 1], b = d_[k], c = (f_[k] - f_[k - 1]) / (b - a);
+  if (c <= 0) return a;
+  double rem = target - number_cdf_[k - 1];
+  double inv2 = 1 / (a * a) - 2 * rem / c;
+  double d = 1 / std::sqrt(inv2);
+  return std::min(std::max(d, a), b);
+}
+
+}  // namespace suff

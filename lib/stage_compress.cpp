@@ -1,0 +1,68 @@
+#include "stage_compress.h"
+
+#include <cstdio>
+#include <limits>
+
+#include "errors.h"
+#include "progress.h"
+
+namespace suff {
+
+void CompressParams::declare(ConfigSchema& s) {
+  s.add("compress", "pressure", &pressure, "Pa", "isotropic confining pressure p0 (compression positive)", 1.0, 1e9);
+  s.add("compress", "compaction_friction", &compaction_friction, "deg",
+        "contact friction angle during compression (0 = densest sample); restored to dem.friction_angle after", 0.0, 89.0);
+  s.add("compress", "compaction_cohesion", &compaction_cohesion, "Pa",
+        "temporary cohesion during compression (loose sample LS, 'moist tamping'); removed after", 0.0, 1e12);
+  s.add("compress", "max_cycles", &max_cycles, "", "cycle limit of each phase", 1, std::numeric_limits<int64_t>::max());
+  s.add("compress", "check_every", &check_every, "", "cycles between equilibrium checks", 1, 1000000);
+}
+
+int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_every, const char* stage) {
+  Progress prog(stage, max_cycles, false);
+  int64_t done = 0;
+  bool reached = false;
+  while (done < max_cycles) {
+    int64_t chunk = std::min<int64_t>(max_cycles - done, std::max<int64_t>(check_every, 2000));
+    bool r = false;
+    done += e.run_until_goal(chunk, check_every, &r);
+    char extra[160];
+    std::snprintf(extra, sizeof extra, "unbalanced=%.2e p=%.4g Pa", e.unbalanced_force(), e.mean_stress());
+    prog.update(done, extra);
+    if (r) { reached = true; break; }
+  }
+  if (!reached) {
+    const Mat3& s = e.stress();
+    char msg[400];
+    std::snprintf(msg, sizeof msg,
+                  "%s: no equilibrium within %lld cycles (unbalanced force %.3e, goal %.1e; stresses "
+                  "%.6g %.6g %.6g Pa); raise %s.max_cycles or check the parameters",
+                  stage, (long long)max_cycles, e.unbalanced_force(), e.servo_params().unbalanced_tolerance,
+                  s(0, 0), s(1, 1), s(2, 2), stage);
+    throw RuntimeFailure(msg);
+  }
+  char extra[160];
+  std::snprintf(extra, sizeof extra, "(%lld cycles, unbalanced=%.2e, p=%.6g Pa)", (long long)done,
+                e.unbalanced_force(), e.mean_stress());
+  prog.finish(extra);
+  return done;
+}
+
+CompressReport run_compress(State& s, const DemParams& dem, const ServoParams& servo,
+                            const CompressParams& p, int threads) {
+  CompressReport rep;
+  DemParams soft = dem;
+  soft.friction_angle = p.compaction_friction;
+  soft.cohesion = p.compaction_cohesion;
+  DemEngine e(s, soft, servo, threads);
+  e.set_isotropic_stress_goal(p.pressure);
+  rep.compaction_cycles = equilibrate_or_fail(e, p.max_cycles, p.check_every, "compress");
+  e.set_params(dem);  // real friction and no cohesion from here on
+  rep.equilibrium_cycles = equilibrate_or_fail(e, p.max_cycles, p.check_every, "compress");
+  e.sync_to_state();
+  s.scalars["pressure_goal"] = p.pressure;
+  s.scalars["compress_cycles"] = static_cast<double>(rep.compaction_cycles + rep.equilibrium_cycles);
+  return rep;
+}
+
+}  // namespace suff

@@ -1,0 +1,36 @@
+// Reading and writing State files (io layer): HDF5, H5MD 1.1 compatible. The layout is documented
+// in lib/SCHEMA.md; this header does not expose HDF5.
+//
+// read_state validates the whole file and throws InputError ("<file>: <hdf5 path>: <problem>")
+// on anything missing, mis-shaped, non-finite or inconsistent. write_state_atomic writes
+// "<path>.tmp.<pid>" in the same folder, flushes, closes and fsyncs it, then renames it into
+// place; on any failure the temporary file is removed and RuntimeFailure is thrown.
+#pragma once
+#include <string>
+
+#include "state.h"
+
+namespace suff {
+
+inline constexpr int kSchemaMajor = 1, kSchemaMinor = 0;
+
+// Reads and validates a state file. Throws InputError naming the file and the HDF5 path.
+State read_state(const std::string& path);
+
+// Writes s to path atomically (temp file + rename). Overwrites an existing file at path (the caller
+// decides about --force). Throws RuntimeFailure on I/O error or on a structurally inconsistent State
+// (array sizes that disagree, reserved or invalid observable/table names); nothing is left behind.
+void write_state_atomic(const State& s, const std::string& path);
+
+// Lower-case hex SHA-256 of a file's contents. Throws InputError if it cannot be read.
+std::string file_sha256(const std::string& path);
+// SHA-256 of a byte string (lower-case hex).
+std::string sha256_hex(const std::string& bytes);
+
+namespace testing_hooks {
+// For tests only: when >= 0, write_state_atomic fails (RuntimeFailure) after writing this many
+// datasets, as if the disk had failed midway. Reset to -1 by the caller.
+extern int fail_after_datasets;
+}  // namespace testing_hooks
+
+}  // namespace suff

@@ -1,0 +1,201 @@
+#include "tool.h"
+
+#include <omp.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "errors.h"
+#include "progress.h"
+#include "state_io.h"
+
+namespace suff {
+
+const char* project_version() { return "0.1.0"; }
+
+namespace {
+
+struct Options {
+  std::string in, out, config;
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool quiet = false, force = false, help = false, version = false;
+};
+
+// The option table: one place, from which parsing and --help are both derived.
+struct OptionDecl {
+  const char* name;
+  const char* arg;  // nullptr for flags
+  const char* doc;
+};
+const OptionDecl kOptions[] = {
+    {"--in", "FILE", "input state (HDF5)"},
+    {"--out", "FILE", "output state (HDF5), written atomically; refused if it exists unless --force"},
+    {"--config", "FILE", "experiment config (JSON: {\"section\": {\"key\": value}})"},
+    {"--set", "KEY=VALUE", "override one parameter (repeatable); KEY is section.key or a unique key"},
+    {"--threads", "N", "worker threads (default: all cores)"},
+    {"--quiet", nullptr, "no progress on stderr"},
+    {"--force", nullptr, "overwrite an existing output"},
+    {"--help", nullptr, "this text"},
+    {"--version", nullptr, "print the version"},
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int k = 1; k < argc; ++k) {
+    std::string a = argv[k];
+    std::string val;
+    bool has_eq = false;
+    auto eq = a.find('=');
+    if (a.rfind("--", 0) == 0 && eq != std::string::npos && a.substr(0, eq) != "--set") {
+      val = a.substr(eq + 1);
+      a = a.substr(0, eq);
+      has_eq = true;
+    }
+    const OptionDecl* d = nullptr;
+    for (const auto& x : kOptions)
+      if (a == x.name) d = &x;
+    if (!d) throw UsageError("unknown option \"" + a + "\" (see --help)");
+    if (d->arg && !has_eq) {
+      if (k + 1 >= argc) throw UsageError(a + " needs " + d->arg);
+      val = argv[++k];
+    }
+    if (a == "--in") o.in = val;
+    else if (a == "--out") o.out = val;
+    else if (a == "--config") o.config = val;
+    else if (a == "--set") o.sets.push_back(val);
+    else if (a == "--threads") {
+      try {
+        size_t pos = 0;
+        o.threads = std::stoi(val, &pos);
+        if (pos != val.size() || o.threads < 1 || o.threads > 1024) throw 0;
+      } catch (...) {
+        throw UsageError("--threads expects a whole number from 1 to 1024, got \"" + val + "\"");
+      }
+    } else if (a == "--quiet") o.quiet = true;
+    else if (a == "--force") o.force = true;
+    else if (a == "--help") o.help = true;
+    else if (a == "--version") o.version = true;
+  }
+  return o;
+}
+
+std::string help_text(const ToolSpec& spec, const ConfigSchema& schema) {
+  std::ostringstream h;
+  h << "usage: " << spec.name << (spec.needs_input ? " --in IN.h5" : "")
+    << " --out OUT.h5 [--config F.json] [--set key=value]... [options]\n"
+    << spec.summary << "\n\noptions:\n";
+  for (const auto& x : kOptions)
+    h << "  " << x.name << (x.arg ? std::string(" ") + x.arg : "") << "\n      " << x.doc << "\n";
+  h << "\nparameters (section.key = default unit (type range)):\n" << schema.help();
+  if (spec.needs_input && !spec.inherit.empty()) {
+    h << "\nsections inherited from the input state's config:";
+    for (const auto& s : spec.inherit) h << " " << s;
+    h << "\n";
+  }
+  if (!spec.extra_help.empty()) h << "\n" << spec.extra_help << "\n";
+  h << "\nexit codes: 0 success, 1 runtime failure (e.g. blow-up, no equilibrium), "
+       "2 usage or config error, 3 bad or incompatible input file\n";
+  return h.str();
+}
+
+bool file_exists(const std::string& p) {
+  struct stat st;
+  return ::stat(p.c_str(), &st) == 0;
+}
+
+std::string iso_date() {
+  std::time_t t = std::time(nullptr);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+void check_finite_state(const State& s) {
+  const auto& p = s.particles;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (!p.position[i].allFinite() || !p.velocity[i].allFinite() || !p.angular_velocity[i].allFinite())
+      throw RuntimeFailure("result has a non-finite position or velocity (particle id " +
+                           std::to_string(p.id[i]) + "); no output written");
+  }
+  if (!s.stress.allFinite()) throw RuntimeFailure("result stress is not finite; no output written");
+}
+
+}  // namespace
+
+int run_tool(int argc, char** argv, const ToolSpec& spec) {
+  ConfigSchema schema;
+  try {
+    spec.declare(schema);
+    Options o = parse(argc, argv);
+    if (o.help) {
+      std::cout << help_text(spec, schema);
+      return 0;
+    }
+    if (o.version) {
+      std::cout << spec.name << " " << project_version() << "\n";
+      return 0;
+    }
+    if (spec.needs_input && o.in.empty()) throw UsageError("missing --in FILE (see --help)");
+    if (!spec.needs_input && !o.in.empty()) throw UsageError(spec.name + " takes no --in");
+    if (o.out.empty()) throw UsageError("missing --out FILE (see --help)");
+    if (!o.in.empty() && o.in == o.out) throw UsageError("--out must differ from --in (inputs are never modified)");
+    if (file_exists(o.out) && !o.force)
+      throw UsageError("output " + o.out + " exists; pass --force to overwrite it");
+
+    ToolContext ctx;
+    ctx.in_path = o.in;
+    ctx.out_path = o.out;
+    ctx.quiet = o.quiet;
+    Progress::global_quiet() = o.quiet;
+    ctx.threads = o.threads > 0 ? o.threads : omp_get_num_procs();
+    omp_set_num_threads(ctx.threads);
+
+    std::string input_sha;
+    if (spec.needs_input) {
+      ctx.state = read_state(o.in);
+      input_sha = file_sha256(o.in);
+      schema.apply_sections(ctx.state.config, spec.inherit, o.in + " (/parameters/config)");
+    }
+    if (!o.config.empty()) {
+      std::ifstream f(o.config);
+      if (!f) throw ConfigError("cannot open config file " + o.config);
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(f, nullptr, true, /*ignore_comments=*/true);
+      } catch (const std::exception& e) {
+        throw ConfigError(o.config + ": not valid JSON: " + e.what());
+      }
+      schema.apply_json(j, o.config);
+    }
+    for (const auto& kv : o.sets) schema.apply_set(kv);
+
+    spec.run(ctx);
+
+    // The effective config: the lineage's stored sections, with this tool's sections replaced.
+    nlohmann::json eff = ctx.state.config.is_object() ? ctx.state.config : nlohmann::json::object();
+    nlohmann::json mine = schema.to_json();
+    for (auto it = mine.begin(); it != mine.end(); ++it) eff[it.key()] = it.value();
+    ctx.state.config = eff;
+
+    std::ostringstream cmd;
+    for (int k = 0; k < argc; ++k) cmd << (k ? " " : "") << argv[k];
+    ctx.state.provenance.push_back({spec.name, project_version(), cmd.str(), input_sha, iso_date()});
+    check_finite_state(ctx.state);
+    write_state_atomic(ctx.state, o.out);
+    return 0;
+  } catch (const Error& e) {
+    std::cerr << spec.name << ": error: " << e.what() << "\n";
+    return static_cast<int>(e.code);
+  } catch (const std::exception& e) {
+    std::cerr << spec.name << ": internal error: " << e.what() << "\n";
+    return static_cast<int>(ExitCode::runtime_failure);
+  }
+}
+
+}  // namespace suff

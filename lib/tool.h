@@ -1,0 +1,39 @@
+// The frame shared by every executable (stages layer): common options, config resolution, state in
+// and out, provenance, exit codes. A tool's main() declares its parameter structs and hands one
+// function to run_tool(); all logic stays in lib/.
+//
+// Config resolution, lowest to highest priority: built-in defaults; the sections listed in
+// `inherit` from the input state's stored config (the material of a sample travels with it);
+// --config FILE (nested JSON, other tools' sections ignored); --set key=value in order.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "config.h"
+#include "state.h"
+
+namespace suff {
+
+struct ToolContext {
+  State state;             // the input state (or empty for tools without --in), transformed in place
+  int threads = 1;
+  bool quiet = false;
+  std::string in_path, out_path;
+};
+
+struct ToolSpec {
+  std::string name;             // e.g. "compress"
+  std::string summary;          // one line for --help
+  bool needs_input = true;      // false for `pack`
+  std::vector<std::string> inherit = {"dem"};  // sections inherited from the input state's config
+  std::function<void(ConfigSchema&)> declare;  // registers the tool's parameter structs
+  std::function<void(ToolContext&)> run;       // the stage itself; may throw suff::Error
+  std::string extra_help;       // appended to --help
+};
+
+int run_tool(int argc, char** argv, const ToolSpec& spec);
+
+const char* project_version();
+
+}  // namespace suff

@@ -1,0 +1,66 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "errors.h"
+#include "psd.h"
+#include "stage_pack.h"
+
+using namespace suff;
+
+TEST(Psd, QuantilesOfLinearTable) {
+  Psd psd({1e-4, 3e-4}, {0, 1});
+  EXPECT_NEAR(psd.diameter_at(0.5), 2e-4, 1e-15);
+  EXPECT_NEAR(psd.diameter_at(0.0), 1e-4, 1e-15);
+  EXPECT_NEAR(psd.diameter_at(1.0), 3e-4, 1e-15);
+}
+
+TEST(Psd, SampleByNumberReproducesMassDistribution) {
+  // Linear by mass between d and 3d: the sampled mass passing D50 = 2d must be ~0.5.
+  Psd psd({1e-4, 3e-4}, {0, 1});
+  std::mt19937_64 g(7);
+  double m_fine = 0, m_all = 0;
+  for (int k = 0; k < 200000; ++k) {
+    double d = psd.sample_by_number(uniform01(g));
+    ASSERT_GE(d, 1e-4);
+    ASSERT_LE(d, 3e-4);
+    double m = d * d * d;
+    m_all += m;
+    if (d < 2e-4) m_fine += m;
+  }
+  EXPECT_NEAR(m_fine / m_all, 0.5, 0.01);
+}
+
+TEST(Psd, RejectsBadTables) {
+  EXPECT_THROW(Psd({1e-4}, {0}), InputError);
+  EXPECT_THROW(Psd({2e-4, 1e-4}, {0, 1}), InputError);
+  EXPECT_THROW(Psd({1e-4, 2e-4}, {0, 0.9}), InputError);
+  EXPECT_THROW(Psd({-1e-4, 2e-4}, {0, 1}), InputError);
+  EXPECT_THROW(Psd::read_csv("/nonexistent/psd.csv"), InputError);
+}
+
+TEST(Pack, SameSeedSamePackingAndNoOverlap) {
+  PackParams p;
+  p.count = 300;
+  p.psd = "data/psd_default.csv";
+  State a = run_pack(p, 2650), b = run_pack(p, 2650);
+  ASSERT_EQ(a.particles.size(), 300u);
+  for (size_t i = 0; i < a.particles.size(); ++i) {
+    EXPECT_EQ(a.particles.position[i], b.particles.position[i]);
+    EXPECT_EQ(a.particles.radius[i], b.particles.radius[i]);
+  }
+  const auto& P = a.particles;
+  for (size_t i = 0; i < P.size(); ++i)
+    for (size_t j = i + 1; j < P.size(); ++j) {
+      Vec3 d = a.cell.minimum_image(P.position[j] - P.position[i]);
+      EXPECT_GE(d.norm(), P.radius[i] + P.radius[j]) << i << " " << j;
+    }
+  EXPECT_NEAR(1 - a.porosity, 0.3, 1e-9);
+  p.seed = 2;
+  State c = run_pack(p, 2650);
+  EXPECT_NE(c.particles.position[5], a.particles.position[5]);
+  // Fines are exactly those finer than D50 = 0.4 mm of the default table.
+  for (size_t i = 0; i < P.size(); ++i) EXPECT_EQ(P.fine[i], 2 * P.radius[i] < 4e-4 ? 1 : 0);
+}
