@@ -2,6 +2,7 @@
 // rotation of history into the new contact plane, incremental tangential force with Coulomb cap,
 // incremental rolling moment with its cap. model.md section 1. Sign conventions: see dem.h.
 #pragma once
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "vec3.h"

@@ -88,7 +88,11 @@ State run_pack(const PackParams& p, double density) {
     P.id[i] = static_cast<int64_t>(i);
     P.fine[i] = 2 * r[i] < d50 ? 1 : 0;
   }
+  double m0 = 0;
+  for (size_t i = 0; i < n; ++i)
+    if (P.fine[i]) m0 += P.mass[i];
   s.scalars["d50_initial"] = d50;
+  s.scalars["fines_mass_initial"] = m0;  // M0 of the paper
   s.scalars["next_id"] = static_cast<double>(n);
   s.porosity = s.compute_porosity();
   return s;

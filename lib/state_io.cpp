@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -112,6 +113,19 @@ std::string shape_str(const std::vector<long long>& d) {
   return s;
 }
 
+const char* class_name(H5T_class_t c) {
+  switch (c) {
+    case H5T_INTEGER: return "integer";
+    case H5T_FLOAT: return "float";
+    case H5T_STRING: return "string";
+    case H5T_COMPOUND: return "compound";
+    case H5T_ENUM: return "enum";
+    case H5T_ARRAY: return "array";
+    case H5T_VLEN: return "variable-length";
+    default: return "other";
+  }
+}
+
 std::string num(double v) {
   std::ostringstream o;
   o.precision(17);
@@ -176,7 +190,11 @@ class Writer {
   int datasets_written_ = 0;
 
   void group(const std::string& path) {
-    Hid g(H5Gcreate2(file_.get(), path.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    Hid gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+    if (!gcpl.ok()) fail(path, "cannot create group properties");
+    H5Pset_obj_track_times(gcpl.get(), false);
+    H5Pset_link_phase_change(gcpl.get(), 64, 48);  // keep groups compact (small files)
+    Hid g(H5Gcreate2(file_.get(), path.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), H5Gclose);
     if (!g.ok()) fail(path, "cannot create group");
   }
 
@@ -213,6 +231,9 @@ class Writer {
     for (hsize_t d : dims) n *= d;
     Hid dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
     if (!dcpl.ok()) fail(path, "cannot create dataset properties");
+    // No modification times (identical states give identical bytes); small object headers.
+    H5Pset_obj_track_times(dcpl.get(), false);
+    if (!unit) H5Pset_dset_no_attrs_hint(dcpl.get(), true);
     // Large arrays: chunked, shuffled and deflated (lossless; the round trip stays exact).
     if (!dims.empty() && n >= 4096 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
       std::vector<hsize_t> chunk = dims;
@@ -255,7 +276,11 @@ class Writer {
     Hid space(as_scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), H5Sclose);
     Hid type = vlen_string_type();
     if (!space.ok() || !type.ok()) fail(path, "cannot create string dataspace/type");
-    Hid ds(H5Dcreate2(file_.get(), path.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
+    Hid dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    if (!dcpl.ok()) fail(path, "cannot create dataset properties");
+    H5Pset_obj_track_times(dcpl.get(), false);
+    H5Pset_dset_no_attrs_hint(dcpl.get(), true);
+    Hid ds(H5Dcreate2(file_.get(), path.c_str(), type.get(), space.get(), H5P_DEFAULT, dcpl.get(),
                       H5P_DEFAULT),
            H5Dclose);
     if (!ds.ok()) fail(path, "cannot create dataset");
@@ -265,12 +290,21 @@ class Writer {
       fail(path, "cannot write dataset");
   }
 
+  // Attributes use fixed-length, NUL-terminated UTF-8 strings (stored inline, keeps files small).
+  static Hid fixed_string_type(size_t len) {
+    Hid t(H5Tcopy(H5T_C_S1), H5Tclose);
+    if (t.ok()) {
+      H5Tset_size(t.get(), len + 1);
+      H5Tset_strpad(t.get(), H5T_STR_NULLTERM);
+      H5Tset_cset(t.get(), H5T_CSET_UTF8);
+    }
+    return t;
+  }
   void attr_string_on(hid_t obj, const std::string& path, const char* name, const std::string& value) {
     Hid space(H5Screate(H5S_SCALAR), H5Sclose);
-    Hid type = vlen_string_type();
+    Hid type = fixed_string_type(value.size());
     Hid a(H5Acreate2(obj, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    const char* p = value.c_str();
-    if (!a.ok() || H5Awrite(a.get(), type.get(), &p) < 0)
+    if (!a.ok() || H5Awrite(a.get(), type.get(), value.c_str()) < 0)
       fail(path, std::string("cannot write attribute ") + name);
   }
   void attr_string(const std::string& path, const char* name, const std::string& value) {
@@ -281,12 +315,14 @@ class Writer {
     Hid o = open_object(path);
     hsize_t n = v.size();
     Hid space(n ? H5Screate_simple(1, &n, nullptr) : H5Screate(H5S_NULL), H5Sclose);
-    Hid type = vlen_string_type();
+    size_t len = 0;
+    for (const auto& x : v) len = std::max(len, x.size());
+    Hid type = fixed_string_type(len);
     Hid a(H5Acreate2(o.get(), name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
     if (!a.ok()) fail(path, std::string("cannot create attribute ") + name);
-    std::vector<const char*> p(v.size());
-    for (size_t i = 0; i < v.size(); ++i) p[i] = v[i].c_str();
-    if (n && H5Awrite(a.get(), type.get(), p.data()) < 0)
+    std::vector<char> buf(v.size() * (len + 1), '\0');
+    for (size_t i = 0; i < v.size(); ++i) std::memcpy(buf.data() + i * (len + 1), v[i].data(), v[i].size());
+    if (n && H5Awrite(a.get(), type.get(), buf.data()) < 0)
       fail(path, std::string("cannot write attribute ") + name);
   }
   void attr_ints(const std::string& path, const char* name, const std::vector<int32_t>& v, bool as_scalar) {
@@ -304,11 +340,26 @@ class Writer {
     group(path);
     dims.insert(dims.begin(), 1);
     dataset(path + "/value", dims, data, unit);
-    int64_t step = s_.step;
-    double time = s_.time;
-    dataset(path + "/step", {1}, &step);
-    dataset(path + "/time", {1}, &time, "s");
+    step_time(path);
   }
+
+  // <group>/step [1] int64 and <group>/time [1] float64 (s). All of a file's elements share one
+  // pair: the first is created, the others are hard links to it (allowed by H5MD; smaller files).
+  void step_time(const std::string& g) {
+    if (first_step_time_.empty()) {
+      int64_t step = s_.step;
+      double time = s_.time;
+      dataset(g + "/step", {1}, &step);
+      dataset(g + "/time", {1}, &time, "s");
+      first_step_time_ = g;
+      return;
+    }
+    for (const char* n : {"/step", "/time"})
+      if (H5Lcreate_hard(file_.get(), (first_step_time_ + n).c_str(), file_.get(), (g + n).c_str(), H5P_DEFAULT,
+                         H5P_DEFAULT) < 0)
+        fail(g + n, "cannot create hard link");
+  }
+  std::string first_step_time_;
 };
 
 void Writer::write_all() {
@@ -415,10 +466,7 @@ void Writer::write_all() {
       const std::string g = "/observables/" + name;
       group(g);
       dataset(g + "/value", {v.size()}, v);
-      int64_t step = s.step;
-      double time = s.time;
-      dataset(g + "/step", {1}, &step);
-      dataset(g + "/time", {1}, &time, "s");
+      step_time(g);
       attr_string(g, "kind", "series");
     }
   }
@@ -607,7 +655,9 @@ class Reader {
     Hid ds = open_dataset(path);
     Hid type(H5Dget_type(ds.get()), H5Tclose);
     if (!type.ok()) fail(path, "cannot read datatype");
-    if (H5Tget_class(type.get()) != H5T<T>::cls) fail(path, std::string("expected ") + H5T<T>::name() + " data");
+    const H5T_class_t cls = H5Tget_class(type.get());
+    if (cls != H5T<T>::cls)
+      fail(path, std::string("expected ") + H5T<T>::name() + " data, found " + class_name(cls) + " data");
     std::vector<hsize_t> d = dims_of(path, ds.get());
     check_shape(path, d, want);
     hsize_t n = 1;

@@ -2,6 +2,7 @@
 
 #include <omp.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,7 @@ namespace {
 
 struct Options {
   std::string in, out, config;
+  std::vector<std::string> ins;
   std::vector<std::string> sets;
   int threads = 0;
   bool quiet = false, force = false, help = false, version = false;
@@ -65,7 +67,7 @@ Options parse(int argc, char** argv) {
       if (k + 1 >= argc) throw UsageError(a + " needs " + d->arg);
       val = argv[++k];
     }
-    if (a == "--in") o.in = val;
+    if (a == "--in") { o.in = val; o.ins.push_back(val); }
     else if (a == "--out") o.out = val;
     else if (a == "--config") o.config = val;
     else if (a == "--set") o.sets.push_back(val);
@@ -128,6 +130,27 @@ void check_finite_state(const State& s) {
 
 }  // namespace
 
+void write_text_atomic(const std::string& path, const std::string& text) {
+  if (path == "-") {
+    std::cout << text << std::flush;
+    return;
+  }
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f << text;
+    f.flush();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw RuntimeFailure("cannot write " + path);
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw RuntimeFailure("cannot rename " + tmp + " to " + path);
+  }
+}
+
 int run_tool(int argc, char** argv, const ToolSpec& spec) {
   ConfigSchema schema;
   try {
@@ -143,21 +166,24 @@ int run_tool(int argc, char** argv, const ToolSpec& spec) {
     }
     if (spec.needs_input && o.in.empty()) throw UsageError("missing --in FILE (see --help)");
     if (!spec.needs_input && !o.in.empty()) throw UsageError(spec.name + " takes no --in");
+    if (!spec.many_inputs && o.ins.size() > 1) throw UsageError(spec.name + " takes one --in");
     if (o.out.empty()) throw UsageError("missing --out FILE (see --help)");
-    if (!o.in.empty() && o.in == o.out) throw UsageError("--out must differ from --in (inputs are never modified)");
-    if (file_exists(o.out) && !o.force)
+    for (const auto& in : o.ins)
+      if (in == o.out) throw UsageError("--out must differ from --in (inputs are never modified)");
+    if (o.out != "-" && file_exists(o.out) && !o.force)
       throw UsageError("output " + o.out + " exists; pass --force to overwrite it");
 
     ToolContext ctx;
     ctx.in_path = o.in;
     ctx.out_path = o.out;
+    ctx.inputs = o.ins;
     ctx.quiet = o.quiet;
     Progress::global_quiet() = o.quiet;
     ctx.threads = o.threads > 0 ? o.threads : omp_get_num_procs();
     omp_set_num_threads(ctx.threads);
 
     std::string input_sha;
-    if (spec.needs_input) {
+    if (spec.needs_input && spec.writes_state) {
       ctx.state = read_state(o.in);
       input_sha = file_sha256(o.in);
       schema.apply_sections(ctx.state.config, spec.inherit, o.in + " (/parameters/config)");
@@ -176,6 +202,7 @@ int run_tool(int argc, char** argv, const ToolSpec& spec) {
     for (const auto& kv : o.sets) schema.apply_set(kv);
 
     spec.run(ctx);
+    if (!spec.writes_state) return 0;
 
     // The effective config: the lineage's stored sections, with this tool's sections replaced.
     nlohmann::json eff = ctx.state.config.is_object() ? ctx.state.config : nlohmann::json::object();

@@ -20,6 +20,7 @@ struct ToolContext {
   int threads = 1;
   bool quiet = false;
   std::string in_path, out_path;
+  std::vector<std::string> inputs;  // every --in, in order (tools with many_inputs)
 };
 
 struct ToolSpec {
@@ -30,7 +31,14 @@ struct ToolSpec {
   std::function<void(ConfigSchema&)> declare;  // registers the tool's parameter structs
   std::function<void(ToolContext&)> run;       // the stage itself; may throw suff::Error
   std::string extra_help;       // appended to --help
+  // Tools that read states and write reports (analyse): --in may repeat, the input states are not
+  // loaded by the frame (ctx.inputs), and `run` writes --out itself (atomically); no state written.
+  bool writes_state = true;
+  bool many_inputs = false;
 };
+
+// Write text to path atomically (temporary file in the same folder, then rename); "-" = stdout.
+void write_text_atomic(const std::string& path, const std::string& text);
 
 int run_tool(int argc, char** argv, const ToolSpec& spec);
 

@@ -124,7 +124,10 @@ PeriodicTriangulation triangulate_periodic(const std::vector<Vec3>& position, co
   const double wmax = rmax * rmax;
   double margin = margin_factor * 2.0 * rmax;
 
-  for (int attempt = 0; attempt < 8; ++attempt, margin *= 1.5) {
+  const double margin_cap = 3.0 * L.maxCoeff() + 4.0 * rmax;
+  for (int attempt = 0;; ++attempt, margin *= 1.5) {
+    if (margin >= margin_cap * 1.5) break;  // the capped margin has been tried
+    margin = std::min(margin, margin_cap);
     // Extended point set.
     std::vector<int> ext_id;
     std::vector<Int3> ext_shift;
@@ -257,7 +260,7 @@ PeriodicTriangulation triangulate_periodic(const std::vector<Vec3>& position, co
     }
   }
   std::ostringstream msg;
-  msg << "triangulate_periodic: could not build a correct periodic triangulation (last margin " << margin / 1.5
+  msg << "triangulate_periodic: could not build a correct periodic triangulation (last margin " << margin_cap
       << " m, cell " << L.transpose() << " m)";
   throw RuntimeFailure(msg.str());
 }

@@ -1,0 +1,256 @@
+#include "flow_solver.h"
+
+#include <cholmod.h>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "config.h"
+#include "errors.h"
+
+namespace suff {
+namespace {
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Pressure jump of pore[1]'s image: grad_p . (shift * L).
+inline double jump(const Throat& th, const Vec3& grad_p, const Vec3& L) {
+  return grad_p[0] * th.shift[0] * L[0] + grad_p[1] * th.shift[1] * L[1] + grad_p[2] * th.shift[2] * L[2];
+}
+
+}  // namespace
+
+void FlowParams::declare(ConfigSchema& s) {
+  const double inf = std::numeric_limits<double>::infinity();
+  s.add("flow", "gradient", &gradient, "-", "hydraulic gradient i; |grad p| = i * fluid_unit_weight", 0, inf);
+  s.add("flow", "axis", &axis, "flow axis", {"x", "y", "z"});
+  s.add("flow", "direction", &direction,
+        "downward: flow toward -axis (pressure grows with the axis coordinate); upward: toward +axis",
+        {"downward", "upward"});
+  s.add("flow", "fluid_unit_weight", &fluid_unit_weight, "Pa/m", "rho_w g of the pore fluid", 1e-12, inf);
+  s.add("flow", "viscosity", &viscosity, "Pa s", "dynamic viscosity of the pore fluid", 1e-12, inf);
+  s.add("flow", "permeability_factor", &permeability_factor, "-", "kappa, global factor on every conductance",
+        1e-12, inf);
+  s.add("flow", "image_margin", &image_margin, "max diameters",
+        "initial margin of periodic images around the cell (grown automatically until the triangulation "
+        "is verified correct)",
+        0.05, 100);
+  s.add("flow", "min_throat_length", &min_throat_length, "mean facet radii",
+        "floor on the throat length l_ij (degenerate, co-spherical tetrahedra share their power centre)", 1e-12, 1);
+  s.add("flow", "min_fluid_area_fraction", &min_fluid_area_fraction, "-",
+        "floor on the throat fluid area as a fraction of the facet area (overlapping spheres)", 1e-9, 0.5);
+  s.add("flow", "solver", &solver, "linear solver: cholmod (direct, SuiteSparse) or cg (Eigen CG, diagonal "
+        "preconditioner)", {"cholmod", "cg"});
+  s.add("flow", "cg_tolerance", &cg_tolerance, "-", "relative residual for solver = cg", 1e-16, 1e-3);
+  s.add("flow", "constrictions", &constrictions, "also compute the constriction radius of every throat");
+}
+
+Vec3 FlowParams::pressure_gradient() const {
+  int a = axis == "x" ? 0 : axis == "y" ? 1 : axis == "z" ? 2 : -1;
+  if (a < 0) throw ConfigError("flow.axis must be x, y or z, got '" + axis + "'");
+  double sign = direction == "downward" ? 1.0 : direction == "upward" ? -1.0 : 0.0;
+  if (sign == 0) throw ConfigError("flow.direction must be downward or upward, got '" + direction + "'");
+  Vec3 g = Vec3::Zero();
+  g[a] = sign * gradient * fluid_unit_weight;
+  return g;
+}
+
+NetworkOptions FlowParams::network_options() const {
+  NetworkOptions o;
+  o.image_margin = image_margin;
+  o.min_throat_length = min_throat_length;
+  o.min_fluid_area_fraction = min_fluid_area_fraction;
+  o.constrictions = constrictions;
+  return o;
+}
+
+std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, const std::string& solver,
+                                   double cg_tolerance, FlowTimings* timings) {
+  const int n = static_cast<int>(net.pores.size());
+  const Vec3 L = net.edges;
+  std::vector<double> p(n, 0.0);
+  if (n == 0) return p;
+  double t0 = now_seconds();
+  // Assembly: diagonal accumulated, off-diagonal (lower) as triplets; pore 0 fixed (p = 0).
+  std::vector<double> diag(n, 0.0), rhs(n, 0.0);
+  std::vector<int> ti, tj;
+  std::vector<double> tx;
+  const size_t nth = net.throats.size();
+  ti.reserve(nth + n);
+  tj.reserve(nth + n);
+  tx.reserve(nth + n);
+  for (const Throat& th : net.throats) {
+    const double c = th.conductance / th.length;
+    const int a = th.pore[0], b = th.pore[1];
+    const double J = jump(th, grad_p, L);
+    rhs[a] += c * J;
+    rhs[b] -= c * J;
+    if (a == b) continue;
+    diag[a] += c;
+    diag[b] += c;
+    if (a == 0 || b == 0) continue;
+    ti.push_back(std::max(a, b));
+    tj.push_back(std::min(a, b));
+    tx.push_back(-c);
+  }
+  double dmax = 0;
+  for (int i = 0; i < n; ++i) dmax = std::max(dmax, diag[i]);
+  for (int i = 0; i < n; ++i)
+    if (!(diag[i] > 0)) throw RuntimeFailure("solve_pressure: pore " + std::to_string(i) + " has no conductance");
+  diag[0] = 1.0;
+  rhs[0] = 0.0;
+  for (int i = 0; i < n; ++i) {
+    ti.push_back(i);
+    tj.push_back(i);
+    tx.push_back(diag[i]);
+  }
+  double t1 = now_seconds();
+  double t2 = t1;
+
+  if (solver == "cholmod") {
+    cholmod_common cc;
+    cholmod_start(&cc);
+    cc.print = 0;
+    const size_t nnz = tx.size();
+    cholmod_triplet* T = cholmod_allocate_triplet(n, n, nnz, -1, CHOLMOD_REAL, &cc);
+    if (!T) {
+      cholmod_finish(&cc);
+      throw RuntimeFailure("solve_pressure: CHOLMOD could not allocate the matrix");
+    }
+    std::copy(ti.begin(), ti.end(), static_cast<int*>(T->i));
+    std::copy(tj.begin(), tj.end(), static_cast<int*>(T->j));
+    std::copy(tx.begin(), tx.end(), static_cast<double*>(T->x));
+    T->nnz = nnz;
+    cholmod_sparse* A = cholmod_triplet_to_sparse(T, nnz, &cc);
+    cholmod_free_triplet(&T, &cc);
+    t1 = now_seconds();
+    cholmod_factor* F = A ? cholmod_analyze(A, &cc) : nullptr;
+    bool ok = F && cholmod_factorize(A, F, &cc) && cc.status == CHOLMOD_OK && F->minor == static_cast<size_t>(n);
+    t2 = now_seconds();
+    cholmod_dense* x = nullptr;
+    if (ok) {
+      cholmod_dense* bvec = cholmod_zeros(n, 1, CHOLMOD_REAL, &cc);
+      std::copy(rhs.begin(), rhs.end(), static_cast<double*>(bvec->x));
+      x = cholmod_solve(CHOLMOD_A, F, bvec, &cc);
+      cholmod_free_dense(&bvec, &cc);
+      if (x) std::copy(static_cast<double*>(x->x), static_cast<double*>(x->x) + n, p.begin());
+      else ok = false;
+    }
+    int status = cc.status;
+    cholmod_free_dense(&x, &cc);
+    cholmod_free_factor(&F, &cc);
+    cholmod_free_sparse(&A, &cc);
+    cholmod_finish(&cc);
+    if (!ok)
+      throw RuntimeFailure("solve_pressure: CHOLMOD failed (status " + std::to_string(status) +
+                           "); the flow matrix is not positive definite");
+  } else if (solver == "cg") {
+    Eigen::SparseMatrix<double> A(n, n);
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(tx.size() * 2);
+    for (size_t k = 0; k < tx.size(); ++k) {
+      trip.emplace_back(ti[k], tj[k], tx[k]);
+      if (ti[k] != tj[k]) trip.emplace_back(tj[k], ti[k], tx[k]);
+    }
+    A.setFromTriplets(trip.begin(), trip.end());
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+    cg.setTolerance(cg_tolerance);
+    cg.setMaxIterations(std::max(1000, 10 * n));
+    t1 = now_seconds();
+    cg.compute(A);
+    t2 = now_seconds();
+    Eigen::Map<const Eigen::VectorXd> b(rhs.data(), n);
+    Eigen::VectorXd x = cg.solve(b);
+    if (cg.info() != Eigen::Success)
+      throw RuntimeFailure("solve_pressure: conjugate gradient did not converge (residual " +
+                           std::to_string(cg.error()) + ")");
+    std::copy(x.data(), x.data() + n, p.begin());
+  } else {
+    throw ConfigError("flow.solver must be cholmod or cg, got '" + solver + "'");
+  }
+  double t3 = now_seconds();
+  if (timings) {
+    timings->assemble += t1 - t0;
+    timings->factorise += t2 - t1;
+    timings->solve += t3 - t2;
+  }
+  return p;
+}
+
+std::vector<Vec3> fluid_forces(const PoreNetwork& net, const std::vector<double>& p, const Vec3& grad_p) {
+  std::vector<Vec3> F(net.spheres, Vec3::Zero());
+  const Vec3 L = net.edges;
+  for (const Throat& th : net.throats) {
+    const double dp = p[th.pore[0]] - (p[th.pore[1]] + jump(th, grad_p, L));
+    for (int k = 0; k < 3; ++k)
+      F[th.sphere[k]] += (dp * (th.solid_area[k] + th.drag_share[k] * th.fluid_area)) * th.normal;
+  }
+  return F;
+}
+
+void flux_balance(const PoreNetwork& net, const std::vector<double>& p, const Vec3& grad_p,
+                  std::vector<double>& out, std::vector<double>& absq) {
+  out.assign(net.pores.size(), 0.0);
+  absq.assign(net.pores.size(), 0.0);
+  const Vec3 L = net.edges;
+  for (const Throat& th : net.throats) {
+    const double q = th.conductance / th.length * (p[th.pore[0]] - (p[th.pore[1]] + jump(th, grad_p, L)));
+    out[th.pore[0]] += q;
+    out[th.pore[1]] -= q;
+    absq[th.pore[0]] += std::abs(q);
+    absq[th.pore[1]] += std::abs(q);
+  }
+}
+
+Vec3 superficial_velocity(const PoreNetwork& net, const std::vector<double>& p, const Vec3& grad_p) {
+  const Vec3 L = net.edges;
+  Vec3 s = Vec3::Zero();
+  for (const Throat& th : net.throats) {
+    const double q = th.conductance / th.length * (p[th.pore[0]] - (p[th.pore[1]] + jump(th, grad_p, L)));
+    const Vec3 cj = net.pores[th.pore[1]].centre + th.shift.cast<double>().cwiseProduct(L);
+    s += q * (cj - net.pores[th.pore[0]].centre);
+  }
+  return s / L.prod();
+}
+
+FlowResult solve_flow(const std::vector<Vec3>& position, const std::vector<double>& radius, const Vec3& cell_edges,
+                      const FlowParams& params) {
+  FlowResult r;
+  r.pressure_gradient = params.pressure_gradient();
+  r.net = build_pore_network(position, radius, cell_edges, params.network_options(), params.permeability_factor,
+                             params.viscosity);
+  r.timings.triangulate = r.net.triangulate_seconds;
+  r.timings.geometry = r.net.geometry_seconds;
+  r.hidden_spheres = r.net.hidden_spheres;
+  std::vector<double> p = solve_pressure(r.net, r.pressure_gradient, params.solver, params.cg_tolerance, &r.timings);
+  double t0 = now_seconds();
+  for (size_t i = 0; i < p.size(); ++i) r.net.pores[i].pressure = p[i];
+  r.fluid_force = fluid_forces(r.net, p, r.pressure_gradient);
+  r.total_force = Vec3::Zero();
+  for (const Vec3& f : r.fluid_force) r.total_force += f;
+  r.timings.forces = now_seconds() - t0;
+
+  r.conductance_min = std::numeric_limits<double>::infinity();
+  r.conductance_max = 0;
+  for (const Throat& th : r.net.throats) {
+    r.conductance_min = std::min(r.conductance_min, th.conductance);
+    r.conductance_max = std::max(r.conductance_max, th.conductance);
+  }
+  std::vector<double> out, absq;
+  flux_balance(r.net, p, r.pressure_gradient, out, absq);
+  r.max_flux_residual = 0;
+  for (size_t i = 0; i < out.size(); ++i)
+    if (absq[i] > 0) r.max_flux_residual = std::max(r.max_flux_residual, std::abs(out[i]) / absq[i]);
+  r.mean_velocity = superficial_velocity(r.net, p, r.pressure_gradient);
+  double g2 = r.pressure_gradient.squaredNorm();
+  r.permeability = g2 > 0 ? -params.viscosity * r.mean_velocity.dot(r.pressure_gradient) / g2 : 0.0;
+  return r;
+}
+
+}  // namespace suff

@@ -1,0 +1,84 @@
+// PFV flow solve in the periodic cell (flow layer, model.md §2): pressure field, fluid forces and
+// permeability for a static packing under a macroscopic hydraulic gradient.
+//
+// Pressure = periodic part + grad_p . x. With `direction` = "downward" the flow goes toward -axis,
+// so grad_p = +i * fluid_unit_weight * e_axis; "upward" reverses it. The total fluid force on the
+// spheres is then -grad_p * V_cell (along the flow).
+// Unknowns: the full pressure p_i of every real pore (at its real position); an image pore has
+// p_j' = p_j + grad_p . (shift * L). Row i: sum_j (g_ij / l_ij)(p_i - p_j') = 0, image jumps on the
+// right-hand side. The constant null space is removed by fixing p = 0 in pore 0 (the discarded row is
+// implied by the others). Solved with CHOLMOD (analyze lets CHOLMOD choose its ordering) or with
+// Eigen's preconditioned conjugate gradient.
+//
+// Force on sphere k from each throat (facet) it belongs to, with dp = p_i - p_j' and n the unit
+// normal from pore i into pore j:  dp * (solid_area_k + drag_share_k * fluid_area) * n, i.e.
+// pressure part -p_i * A_k * n_into_i - p_j' * A_k * n_into_j plus the throat drag dp * A_f * n shared
+// by solid surface. Summed over images onto the real sphere; hidden spheres get zero; no torque.
+//
+// Permeability: superficial velocity u = (1/V) sum_throats q_ij (c_j' - c_i) (equal, for a conserved
+// flux, to the total flux through a cross-section divided by its area), k = -mu u . grad_p / |grad_p|^2.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "pore_network.h"
+#include "vec3.h"
+
+namespace suff {
+
+class ConfigSchema;
+
+struct FlowParams {                        // section "flow"
+  double gradient = 0;                     // hydraulic gradient i (-)
+  std::string axis = "z";                  // x | y | z
+  std::string direction = "downward";      // downward: flow toward -axis; upward: toward +axis
+  double fluid_unit_weight = 9810;         // rho_w g (Pa/m)
+  double viscosity = 1e-3;                 // Pa s
+  double permeability_factor = 1;          // kappa (-)
+  double image_margin = 1.0;               // x largest diameter (grown automatically if too small)
+  double min_throat_length = 1e-3;         // x mean radius of the facet's spheres
+  double min_fluid_area_fraction = 0.01;   // x facet triangle area
+  std::string solver = "cholmod";          // cholmod | cg
+  double cg_tolerance = 1e-12;             // relative residual for solver = cg
+  bool constrictions = true;               // also compute every throat's constriction radius
+  void declare(ConfigSchema& schema);
+
+  Vec3 pressure_gradient() const;          // Pa/m
+  NetworkOptions network_options() const;
+};
+
+struct FlowTimings {
+  double triangulate = 0, geometry = 0, assemble = 0, factorise = 0, solve = 0, forces = 0;
+  double total() const { return triangulate + geometry + assemble + factorise + solve + forces; }
+};
+
+struct FlowResult {
+  std::vector<Vec3> fluid_force;   // N, per sphere
+  Vec3 total_force{0, 0, 0};       // N
+  Vec3 pressure_gradient{0, 0, 0}; // Pa/m
+  Vec3 mean_velocity{0, 0, 0};     // superficial velocity (m/s)
+  double permeability = 0;         // m^2 (0 if the gradient is zero)
+  double max_flux_residual = 0;    // max_i |sum_j q_ij| / (sum_j |q_ij|) over pores, dimensionless
+  double conductance_min = 0, conductance_max = 0;  // m^4 / (Pa s)
+  int hidden_spheres = 0;
+  PoreNetwork net;                 // pores carry the solved full pressure
+  FlowTimings timings;             // s
+};
+
+// Full solve: triangulation, geometry, pressure, forces, permeability.
+FlowResult solve_flow(const std::vector<Vec3>& position, const std::vector<double>& radius, const Vec3& cell_edges,
+                      const FlowParams& params);
+
+// Building blocks (also used by the tests).
+// Solve the pressure (full pressures of the real pores) for a given network and gradient.
+std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, const std::string& solver,
+                                   double cg_tolerance = 1e-12, FlowTimings* timings = nullptr);
+// Fluid force on every sphere from a pore pressure vector (any vector: the tests shift it).
+std::vector<Vec3> fluid_forces(const PoreNetwork& net, const std::vector<double>& pressure, const Vec3& grad_p);
+// Net flux out of every pore (m^3/s) and the sum of |q| through its throats (for a relative measure).
+void flux_balance(const PoreNetwork& net, const std::vector<double>& pressure, const Vec3& grad_p,
+                  std::vector<double>& net_outflow, std::vector<double>& abs_flux);
+// Superficial velocity (m/s) from throat fluxes: (1/V) sum q_ij (c_j' - c_i).
+Vec3 superficial_velocity(const PoreNetwork& net, const std::vector<double>& pressure, const Vec3& grad_p);
+
+}  // namespace suff

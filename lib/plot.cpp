@@ -1,0 +1,66 @@
+#include "plot.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "errors.h"
+
+namespace suff {
+
+namespace {
+std::string quote(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
+}  // namespace
+
+void plot_png(const std::string& png, const PlotSpec& spec) {
+  const std::string tmp = png + ".tmp." + std::to_string(::getpid()) + ".png";
+  std::ostringstream g;
+  g << "set terminal pngcairo size 900,600 noenhanced font ',11'\n"
+    << "set output " << quote(tmp) << "\n"
+    << "set datafile separator ','\n"
+    << "set key autotitle columnhead\nset key top left\nset grid\n"
+    << "set title " << quote(spec.title) << "\n"
+    << "set xlabel " << quote(spec.xlabel) << "\nset ylabel " << quote(spec.ylabel) << "\n";
+  if (spec.logx) g << "set logscale x\n";
+  if (spec.logy) g << "set logscale y\n";
+  g << "plot ";
+  for (size_t k = 0; k < spec.series.size(); ++k) {
+    const auto& s = spec.series[k];
+    g << (k ? ", " : "") << quote(s.csv) << " using " << s.x_column << ":" << s.y_column << " with " << s.style
+      << " lw 2 title " << quote(s.title);
+  }
+  g << "\nset output\n";
+  const std::string script = png + ".tmp." + std::to_string(::getpid()) + ".gp";
+  {
+    std::ofstream f(script);
+    f << g.str();
+  }
+  const std::string cmd = "gnuplot " + quote(script) + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  if (p) {
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+  }
+  int rc = p ? ::pclose(p) : -1;
+  std::remove(script.c_str());
+  if (rc != 0) {
+    std::remove(tmp.c_str());
+    throw RuntimeFailure("gnuplot failed for " + png + " (is gnuplot installed? make deps): " + out);
+  }
+  if (std::rename(tmp.c_str(), png.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw RuntimeFailure("cannot write " + png);
+  }
+}
+
+}  // namespace suff

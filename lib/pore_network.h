@@ -1,0 +1,92 @@
+// Pore network of the PFV method (flow layer): pores = real tetrahedra of the periodic regular
+// triangulation, throats = their shared facets, each throat stored once. All throat geometry is
+// computed once here and reused for conductances, fluid forces and constriction sizes.
+//
+// Geometry (model.md §2):
+// - pore centre c_i = power centre of the tetrahedron (in the frame of the real tetrahedron, whose
+//   vertex barycentre lies in [0, L)^3; c_i itself may lie slightly outside);
+// - throat length l = |c_i - c_j'| (c_j' = centre of the neighbour image), raised to at least
+//   min_throat_length x (mean radius of the facet's three spheres);
+// - solid area of sphere k on the facet = exact area of (disk of radius R_k centred at vertex k) ∩
+//   (facet triangle): the sector 1/2 R_k^2 theta_k minus what lies past the opposite edge (the
+//   "correction where a circle reaches past the opposite edge"). Overlap of two disks with each other
+//   is not subtracted (it is second order for slightly overlapping spheres). Fluid area
+//   A_f = A_tri - sum of solid areas, but at least min_fluid_area_fraction x A_tri; when that floor
+//   applies the solid areas are scaled down so that always solid + fluid = A_tri exactly (this is
+//   what makes the total fluid force exact);
+// - hydraulic radius R_h = void volume / solid surface of the double cone (facet + both pore centres):
+//   with Omega_k the solid angle at vertex k of the sub-tetrahedron (c, v1, v2, v3) on each side,
+//   solid surface = sum R_k^2 Omega_k, solid volume = sum R_k^3 Omega_k / 3, void = |sub-tet volumes|
+//   - solid volume (at least 1e-3 of the double-cone volume);
+// - conductance g = kappa A_f R_h^2 / (2 mu) (m^4 / (Pa s)), flux q = g (p_i - p_j') / l (m^3/s);
+// - viscous drag share of sphere k = its solid surface R_k^2 (Omega_k^i + Omega_k^j) / total.
+#pragma once
+#include <array>
+#include <vector>
+
+#include "triangulation.h"
+#include "vec3.h"
+
+namespace suff {
+
+struct Pore {
+  Vec3 centre;               // power centre (m)
+  double tet_volume = 0;     // m^3
+  double void_volume = 0;    // tet volume minus the sphere sectors at its vertices (m^3), >= 0
+  double pressure = 0;       // full pressure (periodic part + grad p . x) at this real pore (Pa)
+};
+
+struct Throat {
+  std::array<int, 2> pore;            // pore[1] is taken at its image translated by shift * L
+  Int3 shift{0, 0, 0};
+  std::array<int, 3> sphere;          // the facet's spheres
+  std::array<Int3, 3> sphere_shift;   // sphere k sits at x[sphere[k]] + sphere_shift[k] * L (pore[0] frame)
+  Vec3 normal{0, 0, 0};               // unit normal from pore[0] into pore[1]
+  double area = 0;                    // triangle area (m^2)
+  double fluid_area = 0;              // m^2
+  std::array<double, 3> solid_area;   // m^2, sum = area - fluid_area
+  std::array<double, 3> drag_share;   // sum = 1
+  double hydraulic_radius = 0;        // m
+  double length = 0;                  // m (after the guard)
+  double conductance = 0;             // m^4 / (Pa s)
+  double constriction_radius = 0;     // m (0 if not computed or closed)
+};
+
+struct NetworkOptions {
+  double image_margin = 1.0;             // initial image margin in units of the largest diameter
+  double min_throat_length = 1e-3;       // x mean facet radius
+  double min_fluid_area_fraction = 0.01; // x triangle area
+  bool constrictions = true;             // compute constriction radii
+};
+
+struct PoreNetwork {
+  std::vector<Pore> pores;
+  std::vector<Throat> throats;
+  int spheres = 0;
+  int hidden_spheres = 0;
+  std::vector<char> hidden;  // per sphere
+  Vec3 edges{1, 1, 1};
+  double margin = 0;         // image margin used (m)
+  int margin_retries = 0;
+  int guarded_lengths = 0;   // throats whose length was raised to the floor
+  int clamped_fluid_areas = 0;
+  double triangulate_seconds = 0, geometry_seconds = 0;
+};
+
+// Triangulate and compute every pore's and throat's geometry (conductance with kappa / mu).
+PoreNetwork build_pore_network(const std::vector<Vec3>& position, const std::vector<double>& radius,
+                               const Vec3& cell_edges, const NetworkOptions& opt, double kappa, double viscosity);
+// Geometry from an existing triangulation.
+PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOptions& opt, double kappa,
+                               double viscosity);
+
+// Each periodic facet once: calls f(tet index, facet index) for the facets of real tetrahedra with
+// (neighbour > tet) or (neighbour == tet and shift lexicographically positive).
+bool is_owned_facet(const PeriodicTriangulation& tri, int tet, int facet);
+
+// Solid angle subtended at `apex` by the triangle (a, b, c), in [0, 2 pi).
+double solid_angle(const Vec3& apex, const Vec3& a, const Vec3& b, const Vec3& c);
+// Area of (disk of radius r centred at a) ∩ triangle (a, b, c).
+double disk_triangle_area(const Vec3& a, const Vec3& b, const Vec3& c, double r);
+
+}  // namespace suff

@@ -1,0 +1,89 @@
+#include "stage_detach.h"
+
+#include <limits>
+
+#include "errors.h"
+#include "progress.h"
+#include "stage_relax.h"
+
+namespace suff {
+
+void DetachParams::declare(ConfigSchema& s) {
+  s.add("detach", "cycles", &cycles, "", "DEM cycles with the stored fluid forces before the check", 0,
+        std::numeric_limits<int64_t>::max());
+  s.add("detach", "threshold", &threshold, "", "lambda: detached when |sum Fc + Ff| > lambda <|Fc|>", 0.0, 1e6);
+  s.add("detach", "remove_mean_force", &remove_mean_force,
+        "subtract the mass-weighted mean of the fluid forces (no net drift of the packing)");
+  s.add("detach", "pressure", &pressure, "Pa", "isotropic stress held by the servo; 0 = the lineage's p0", 0.0, 1e9);
+  s.add("detach", "active_min_contacts", &active_min_contacts, "", "contacts for a particle to be active", 1, 100);
+}
+
+DetachmentFlags detachment_check(const std::vector<ParticleContactSummary>& c, const std::vector<Vec3>& ff,
+                                 double threshold, int64_t active_min_contacts) {
+  DetachmentFlags f;
+  const size_t n = c.size();
+  f.detached.assign(n, 0);
+  f.active.assign(n, 0);
+  f.contact_count.assign(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    const double unbalanced = (c[i].force_sum + ff[i]).norm();
+    f.contact_count[i] = c[i].contact_count;
+    f.active[i] = c[i].contact_count >= active_min_contacts ? 1 : 0;
+    if (c[i].contact_count == 0)
+      f.detached[i] = ff[i].squaredNorm() > 0 ? 1 : 0;
+    else
+      f.detached[i] = unbalanced > threshold * c[i].mean_force ? 1 : 0;
+  }
+  return f;
+}
+
+void run_detach(State& s, const DemParams& dem, const ServoParams& servo, const DetachParams& p, int threads) {
+  if (s.particles.fluid_force.size() != s.particles.size())
+    throw InputError("detach: the input has no /particles/soil/fluid_force; run flow on it first");
+  const double p0 = lineage_pressure(s, p.pressure, "detach");
+  const std::vector<Vec3> fluid = s.particles.fluid_force;  // the engine reads it every step
+  DemEngine e(s, dem, servo, threads);
+  e.set_isotropic_stress_goal(p0);
+  e.set_external_forces(&fluid, p.remove_mean_force);
+  Progress prog("detach", p.cycles, false);
+  for (int64_t done = 0; done < p.cycles;) {
+    int64_t chunk = std::min<int64_t>(p.cycles - done, 500);
+    e.run(chunk);
+    done += chunk;
+    prog.update(done);
+  }
+  prog.finish();
+  // The check uses the forces of the last force computation, with the fluid force as applied.
+  std::vector<Vec3> applied = fluid;
+  if (p.remove_mean_force) {
+    Vec3 f = Vec3::Zero();
+    double m = 0;
+    for (size_t i = 0; i < fluid.size(); ++i) { f += fluid[i]; m += s.particles.mass[i]; }
+    for (size_t i = 0; i < fluid.size(); ++i) applied[i] = fluid[i] - s.particles.mass[i] / m * f;
+  }
+  DetachmentFlags flags = detachment_check(e.all_particle_contacts(), applied, p.threshold, p.active_min_contacts);
+  e.sync_to_state();
+  auto& P = s.particles;
+  P.detached = flags.detached;
+  P.active = flags.active;
+  P.contact_count = flags.contact_count;
+  double md = 0, mdf = 0, mv = 0, mt = 0;
+  int64_t nd = 0;
+  Vec3 mom = Vec3::Zero();
+  for (size_t i = 0; i < P.size(); ++i) {
+    mom += P.mass[i] * P.velocity[i];
+    mt += P.mass[i];
+    if (!P.detached[i]) continue;
+    ++nd;
+    md += P.mass[i];
+    if (P.fine[i]) mdf += P.mass[i];
+  }
+  mv = (mom / mt).norm();
+  s.scalars["detached_mass"] = md;
+  s.scalars["detached_fine_mass"] = mdf;
+  s.scalars["detached_count"] = static_cast<double>(nd);
+  s.scalars["detach_drift_velocity"] = mv;
+  s.scalars["detach_cycles"] = static_cast<double>(p.cycles);
+}
+
+}  // namespace suff

@@ -1,0 +1,39 @@
+// `detach` stage (paper §3.1): DEM cycles with the stored fluid forces applied permanently and the
+// servo holding p0, then the detachment check of the paper's eq. 8 for every particle p:
+//   detached  <=>  |sum_contacts Fc + Ff_p| > lambda <|Fc|>_p ,
+// a particle without contact being detached under any non-zero fluid force. Each particle's contact
+// count at the check is recorded; active = at least 2 contacts.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "config.h"
+#include "dem.h"
+#include "state.h"
+
+namespace suff {
+
+struct DetachParams {                 // section "detach"
+  int64_t cycles = 1000;              // DEM cycles with the fluid forces before the check (paper: 1000)
+  double threshold = 0.1;             // lambda of eq. 8 (paper: 0.1)
+  bool remove_mean_force = false;     // subtract the mass-weighted mean fluid force (drift study)
+  double pressure = 0;                // Pa; 0 = the lineage's p0 (observable pressure_goal)
+  int64_t active_min_contacts = 2;    // contacts for a particle to count as active
+  void declare(ConfigSchema& s);
+};
+
+struct DetachmentFlags {
+  std::vector<uint8_t> detached, active;
+  std::vector<int32_t> contact_count;
+};
+
+// The check alone (testable on hand-made data): contact summaries and fluid forces per slot.
+DetachmentFlags detachment_check(const std::vector<ParticleContactSummary>& contacts,
+                                 const std::vector<Vec3>& fluid_force, double threshold,
+                                 int64_t active_min_contacts);
+
+// In place: runs the cycles, sets particles.detached/active/contact_count and the scalars
+// detached_mass, detached_fine_mass (kg), detached_count, detach_drift_velocity (m/s).
+void run_detach(State& s, const DemParams& dem, const ServoParams& servo, const DetachParams& p, int threads);
+
+}  // namespace suff

@@ -1,0 +1,55 @@
+#include "stage_flow.h"
+
+#include "errors.h"
+
+namespace suff {
+
+void FlowStageParams::declare(ConfigSchema& s) {
+  s.add("flow", "export_network", &export_network, "write the pore network (pores, throats) into the output state");
+}
+
+double kozeny_carman(double d, double n) { return d * d * n * n * n / (180.0 * (1 - n) * (1 - n)); }
+
+FlowResult run_flow(State& s, const FlowParams& p, const FlowStageParams& sp) {
+  auto& P = s.particles;
+  FlowResult r = solve_flow(P.position, P.radius, s.cell.edges, p);
+  P.fluid_force = r.fluid_force;
+  double dmean = 0;
+  for (double x : P.radius) dmean += 2 * x;
+  dmean /= static_cast<double>(P.size());
+  s.porosity = s.compute_porosity();
+  s.scalars["gradient"] = p.gradient;
+  s.scalars["permeability"] = r.permeability;
+  s.scalars["kozeny_carman_permeability"] = kozeny_carman(dmean, s.porosity);
+  s.scalars["pores"] = static_cast<double>(r.net.pores.size());
+  s.scalars["throats"] = static_cast<double>(r.net.throats.size());
+  s.scalars["hidden_spheres"] = r.hidden_spheres;
+  s.scalars["conductance_min"] = r.conductance_min;
+  s.scalars["conductance_max"] = r.conductance_max;
+  s.scalars["fluid_force_total_x"] = r.total_force[0];
+  s.scalars["fluid_force_total_y"] = r.total_force[1];
+  s.scalars["fluid_force_total_z"] = r.total_force[2];
+  s.scalars["flow_residual"] = r.max_flux_residual;
+  s.scalars["flow_seconds"] = r.timings.total();
+  if (!s.scalars.count("erosion_reference_volume")) s.scalars["erosion_reference_volume"] = s.cell.volume();
+  if (sp.export_network) {
+    // Written as 1-D series (one value per pore or throat) until the state has tables.
+    std::vector<double> pv, pp, tp0, tp1, ta, tg, tc, tl;
+    for (const auto& q : r.net.pores) { pv.push_back(q.void_volume); pp.push_back(q.pressure); }
+    for (const auto& t : r.net.throats) {
+      tp0.push_back(t.pore[0]); tp1.push_back(t.pore[1]); ta.push_back(t.fluid_area);
+      tg.push_back(t.conductance); tc.push_back(t.constriction_radius); tl.push_back(t.length);
+    }
+    s.series["pore_void_volume"] = pv;
+    s.series["pore_pressure"] = pp;
+    s.series["throat_pore0"] = tp0;
+    s.series["throat_pore1"] = tp1;
+    s.series["throat_fluid_area"] = ta;
+    s.series["throat_conductance"] = tg;
+    s.series["throat_constriction_radius"] = tc;
+    s.series["throat_length"] = tl;
+  }
+  return r;
+}
+
+}  // namespace suff

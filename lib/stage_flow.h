@@ -1,0 +1,25 @@
+// `flow` stage (paper §2.2, model.md §2): one PFV solve on the static packing for the hydraulic
+// gradient flow.gradient; stores the fluid force of every particle (/particles/soil/fluid_force),
+// the permeability and a pore-network summary as observables, and, when flow.export_network is
+// set, the pore network itself (see SCHEMA.md) so that it can be inspected or exported.
+#pragma once
+#include "config.h"
+#include "flow_solver.h"
+#include "state.h"
+
+namespace suff {
+
+struct FlowStageParams {              // section "flow" (beside FlowParams)
+  bool export_network = false;        // write pores and throats into the output state
+  void declare(ConfigSchema& s);
+};
+
+// In place. Scalars: gradient, permeability (m^2), kozeny_carman_permeability (m^2),
+// pores, throats, hidden_spheres, conductance_min/max (m^4 Pa-1 s-1), fluid_force_total_{x,y,z} (N),
+// flow_residual, flow_seconds; erosion_reference_volume (m^3) if the lineage has none yet.
+FlowResult run_flow(State& s, const FlowParams& p, const FlowStageParams& sp);
+
+// k = d^2 n^3 / (180 (1 - n)^2) with d the mean diameter (by number) and n the porosity.
+double kozeny_carman(double mean_diameter, double porosity);
+
+}  // namespace suff

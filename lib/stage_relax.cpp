@@ -1,0 +1,40 @@
+#include "stage_relax.h"
+
+#include <limits>
+
+#include "errors.h"
+#include "stage_compress.h"
+
+namespace suff {
+
+void RelaxParams::declare(ConfigSchema& s) {
+  s.add("relax", "pressure", &pressure, "Pa", "isotropic stress held by the servo; 0 = the lineage's p0", 0.0, 1e9);
+  s.add("relax", "max_cycles", &max_cycles, "", "cycle limit; no equilibrium by then is an error",
+        1, std::numeric_limits<int64_t>::max());
+  s.add("relax", "check_every", &check_every, "", "cycles between equilibrium checks", 1, 1000000);
+}
+
+double lineage_pressure(const State& s, double pressure, const char* stage) {
+  if (pressure > 0) return pressure;
+  auto it = s.scalars.find("pressure_goal");
+  if (it == s.scalars.end() || !(it->second > 0))
+    throw InputError(std::string(stage) + ": the input has no /observables/pressure_goal (not made by compress); "
+                     "give " + stage + ".pressure");
+  return it->second;
+}
+
+int64_t run_relax(State& s, const DemParams& dem, const ServoParams& servo, const RelaxParams& p, int threads) {
+  const double p0 = lineage_pressure(s, p.pressure, "relax");
+  s.particles.fluid_force.clear();
+  s.particles.detached.clear();
+  s.particles.active.clear();
+  s.particles.contact_count.clear();
+  DemEngine e(s, dem, servo, threads);
+  e.set_isotropic_stress_goal(p0);
+  int64_t cycles = equilibrate_or_fail(e, p.max_cycles, p.check_every, "relax");
+  e.sync_to_state();
+  s.scalars["relax_cycles"] = static_cast<double>(cycles);
+  return cycles;
+}
+
+}  // namespace suff

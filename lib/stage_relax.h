@@ -1,0 +1,27 @@
+// `relax` stage (paper §3.2, last step of an extraction): DEM cycles without fluid forces under the
+// stress servo until equilibrium at p0. The sample may compact. The flags and fluid forces of the
+// previous extraction are dropped from the state (they described the state before removal).
+#pragma once
+#include <cstdint>
+
+#include "config.h"
+#include "dem.h"
+#include "state.h"
+
+namespace suff {
+
+struct RelaxParams {                  // section "relax"
+  double pressure = 0;                // Pa; 0 = the lineage's p0 (observable pressure_goal)
+  int64_t max_cycles = 2000000;       // cycle limit; not reaching equilibrium is an error (exit 1)
+  int64_t check_every = 200;          // cycles between equilibrium checks
+  void declare(ConfigSchema& s);
+};
+
+// Returns the cycles used (also stored as the scalar relax_cycles).
+int64_t run_relax(State& s, const DemParams& dem, const ServoParams& servo, const RelaxParams& p, int threads);
+
+// The isotropic stress goal for stages that hold p0: `pressure` if > 0, else the lineage's
+// pressure_goal; throws InputError if neither is known.
+double lineage_pressure(const State& s, double pressure, const char* stage);
+
+}  // namespace suff

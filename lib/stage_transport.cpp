@@ -1,0 +1,84 @@
+#include "stage_transport.h"
+
+#include <algorithm>
+
+#include "constriction.h"
+#include "errors.h"
+
+namespace suff {
+
+void TransportParams::declare(ConfigSchema& s) {
+  s.add("transport", "csd_from", &csd_from,
+        "particles whose triangulation gives the CSD: coarse (paper's simplification) or non_detached",
+        {"coarse", "non_detached"});
+  s.add("transport", "percentile", &percentile, "", "fraction of constrictions (by number) finer than the controlling size", 0.0, 1.0);
+  s.add("transport", "margin_factor", &margin_factor, "", "periodic image margin, in largest diameters", 0.1, 10.0);
+  s.add("transport", "gradient_step", &gradient_step, "", "gradient step index, recorded with eroded particles", 0, 1000000);
+  s.add("transport", "repetition", &repetition, "", "repetition index at this gradient, recorded", 0, 1000000);
+}
+
+std::vector<uint8_t> erosion_mask(const std::vector<uint8_t>& detached, const std::vector<double>& radius,
+                                  double dc) {
+  std::vector<uint8_t> m(radius.size(), 0);
+  for (size_t i = 0; i < radius.size(); ++i) m[i] = (detached[i] && 2 * radius[i] < dc) ? 1 : 0;
+  return m;
+}
+
+TransportResult run_transport(State& s, const TransportParams& p) {
+  auto& P = s.particles;
+  if (P.detached.size() != P.size())
+    throw InputError("transport: the input has no /particles/soil/detached; run detach on it first");
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (size_t i = 0; i < P.size(); ++i) {
+    bool use = p.csd_from == "coarse" ? !P.fine[i] : !P.detached[i];
+    if (!use) continue;
+    x.push_back(P.position[i]);
+    r.push_back(P.radius[i]);
+  }
+  if (x.size() < 4)
+    throw InputError("transport: only " + std::to_string(x.size()) + " particles make the CSD (transport.csd_from = " +
+                     p.csd_from + "); at least 4 are needed");
+  TransportResult res;
+  std::vector<double> rc = constriction_radii(x, r, s.cell.edges, p.margin_factor);
+  res.constriction_sizes.reserve(rc.size());
+  for (double v : rc) res.constriction_sizes.push_back(2 * v);
+  std::sort(res.constriction_sizes.begin(), res.constriction_sizes.end());
+  res.controlling_size = percentile_by_number(res.constriction_sizes, p.percentile);
+  res.eroded = erosion_mask(P.detached, P.radius, res.controlling_size);
+
+  const double gradient = s.scalars.count("gradient") ? s.scalars.at("gradient") : 0.0;
+  double m = 0, ma = 0;
+  int64_t n = 0;
+  std::vector<uint8_t> keep(P.size(), 1);
+  for (size_t i = 0; i < P.size(); ++i) {
+    if (!res.eroded[i]) continue;
+    keep[i] = 0;
+    const uint8_t active = P.active.size() == P.size() ? P.active[i] : 0;
+    s.erosion.push_back({P.id[i], 2 * P.radius[i], P.mass[i], active, P.fine[i], gradient,
+                         static_cast<int32_t>(p.gradient_step), static_cast<int32_t>(p.repetition)});
+    m += P.mass[i];
+    if (active) ma += P.mass[i];
+    ++n;
+  }
+  P.compact(keep);
+  s.contacts.compact_after_particle_removal(keep);
+  double cm = 0, cma = 0;
+  for (const auto& e : s.erosion) {
+    cm += e.mass;
+    if (e.active) cma += e.mass;
+  }
+  s.scalars["extraction_step"] = static_cast<double>(p.gradient_step);
+  s.scalars["extraction_repetition"] = static_cast<double>(p.repetition);
+  s.series["csd"] = res.constriction_sizes;
+  s.scalars["dc_controlling"] = res.controlling_size;
+  s.scalars["eroded_count_step"] = static_cast<double>(n);
+  s.scalars["eroded_mass_step"] = m;
+  s.scalars["eroded_active_mass_step"] = ma;
+  s.scalars["eroded_mass"] = cm;
+  s.scalars["eroded_active_mass"] = cma;
+  s.porosity = s.compute_porosity();
+  return res;
+}
+
+}  // namespace suff

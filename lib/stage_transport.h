@@ -1,0 +1,40 @@
+// `transport` stage (paper §3.2 and §4): the constriction size distribution (CSD) of the regular
+// triangulation of the coarse fraction (default, the paper's simplification 1) or of every
+// non-detached particle (option `csd_from = non_detached`, the general criterion), its controlling
+// size Dc (percentile by number, default 35 %), and the erosion of every detached particle finer
+// than Dc: removed with its contacts and appended to the lineage's erosion record.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "config.h"
+#include "state.h"
+
+namespace suff {
+
+struct TransportParams {              // section "transport"
+  std::string csd_from = "coarse";    // coarse | non_detached: which particles make the CSD
+  double percentile = 0.35;           // fraction of constrictions finer than the controlling size
+  double margin_factor = 1.0;         // periodic image margin of the triangulation (largest diameters)
+  int64_t gradient_step = 0;          // index of the gradient step (recorded with eroded particles)
+  int64_t repetition = 0;             // repetition of the extraction at this gradient (recorded)
+  void declare(ConfigSchema& s);
+};
+
+struct TransportResult {
+  std::vector<double> constriction_sizes;  // m, diameters 2 r_c, sorted ascending
+  double controlling_size = 0;             // m, Dc35 by default
+  std::vector<uint8_t> eroded;             // per slot of the input
+};
+
+// Which slots erode: detached and diameter < controlling size. Pure function for tests.
+std::vector<uint8_t> erosion_mask(const std::vector<uint8_t>& detached, const std::vector<double>& radius,
+                                  double controlling_size);
+
+// In place. Needs particles.detached (from detach). Stores the series `csd` (sorted sizes, m),
+// the scalars dc_controlling (m), eroded_count_step, eroded_mass_step, eroded_active_mass_step (kg),
+// and the cumulative eroded_mass, eroded_active_mass (kg) from the whole erosion record.
+TransportResult run_transport(State& s, const TransportParams& p);
+
+}  // namespace suff

@@ -1,0 +1,138 @@
+# The suffusion pipeline (paper §3-4, Figure 1): pack -> compress, then for every hydraulic gradient
+# of the schedule the extraction flow -> detach -> transport -> relax, repeated at the same gradient
+# until an extraction erodes nothing (at most MAX_REPETITIONS), then the next gradient.
+#
+#   make -f pipelines/suffusion.mk EXP=data/default [OUT=runs/default] [I_MAX=1.2] [target]
+#
+# Targets: suffusion (default: the whole schedule and summary.csv), compress, gradient-<i>,
+#   method-figures (Figures 2 and 3 of the paper, CSV + PNG), print-schedule.
+# Files:   $(OUT)/pack.h5, $(OUT)/compress.h5, $(OUT)/g<i>/xNN_{flow,detach,transport,relax}.h5,
+#   $(OUT)/g<i>/final.h5 (the state after the last repetition at gradient i), $(OUT)/summary.csv.
+#
+# Every state is kept and named by gradient and repetition. Every rule depends on its input state,
+# the experiment config and its tool binary. The repetition loop is not a static DAG: the rule of
+# g<i>/final.h5 runs one repetition at a time through a sub-make and reads how much it eroded, so a
+# killed run resumes at the first missing state, `make -n` prints the commands of the next
+# repetition it cannot yet decide beyond, and `make -j` runs independent branches together (the
+# method figures' cases, the triaxial tests of pipelines/triaxial.mk).
+SHELL := bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DELETE_ON_ERROR:
+.SECONDARY:
+.SUFFIXES:
+
+PIPE_DIR := $(dir $(lastword $(MAKEFILE_LIST)))
+ROOT := $(abspath $(PIPE_DIR)/..)
+BIN  ?= $(ROOT)/bin
+EXP  ?= $(ROOT)/data/default
+OUT  ?= $(ROOT)/runs/$(notdir $(EXP))
+CONFIG := $(EXP)/config.json
+THREADS ?= 2
+RUN = --config $(CONFIG) --threads $(THREADS) --force $(if $(VERBOSE),,--quiet)
+
+# Gradient schedule of the paper, configurable here or in $(EXP)/experiment.mk:
+# steps of I_STEP1 below I_BREAK1, of I_STEP2 up to I_BREAK2, of I_STEP3 above, up to I_MAX.
+I_STEP1 ?= 0.05
+I_BREAK1 ?= 0.2
+I_STEP2 ?= 0.2
+I_BREAK2 ?= 3
+I_STEP3 ?= 0.5
+I_MAX ?= 3
+MAX_REPETITIONS ?= 10
+-include $(EXP)/experiment.mk
+GRADIENTS ?= $(shell awk -v s1=$(I_STEP1) -v b1=$(I_BREAK1) -v s2=$(I_STEP2) -v b2=$(I_BREAK2) \
+  -v s3=$(I_STEP3) -v m=$(I_MAX) 'BEGIN { i = s1; e = 1e-9; \
+  while (i <= m + e) { printf "%.2f ", i; if (i < b1 - e) i += s1; else if (i < b2 - e) i += s2; else i += s3 } }')
+ifeq ($(strip $(GRADIENTS)),)
+$(error empty gradient schedule (I_MAX=$(I_MAX)))
+endif
+LAST_GRADIENT := $(lastword $(GRADIENTS))
+DRY := $(findstring n,$(firstword -$(MAKEFLAGS)))
+
+.PHONY: suffusion compress method-figures print-schedule
+suffusion: $(OUT)/summary.csv
+
+print-schedule:
+	@echo "gradients: $(GRADIENTS)"
+	@echo "max repetitions per gradient: $(MAX_REPETITIONS)"
+
+compress: $(OUT)/compress.h5
+
+$(OUT)/pack.h5: $(CONFIG) $(BIN)/pack
+	@mkdir -p $(@D)
+	$(BIN)/pack --out $@ $(RUN)
+
+$(OUT)/compress.h5: $(OUT)/pack.h5 $(CONFIG) $(BIN)/compress
+	$(BIN)/compress --in $< --out $@ $(RUN)
+
+# --- one extraction: xNN = repetition NN at the gradient of the folder g<i> ---------------------
+# Input of repetition 01 at gradient i: the final state of the previous gradient (or compress.h5).
+prev_final = $(if $(filter 1,$(call step_index,$(1))),$(OUT)/compress.h5,$(OUT)/g$(word $(call step_index,$(1)),x $(GRADIENTS))/final.h5)
+upto = $(if $(filter $(1),$(firstword $(2))),$(1),$(firstword $(2)) $(call upto,$(1),$(wordlist 2,999,$(2))))
+# 1-based position of gradient $(1) in the schedule
+step_index = $(words $(call upto,$(1),$(GRADIENTS)))
+
+define gradient_rules
+$(OUT)/g$(1)/x01_flow.h5: $(call prev_final,$(1)) $(CONFIG) $(BIN)/flow
+	@mkdir -p $$(@D)
+	$(BIN)/flow --in $$< --out $$@ $(RUN) --set flow.gradient=$(1)
+
+$(OUT)/g$(1)/final.h5: $(call prev_final,$(1)) $(CONFIG) $(BIN)/flow $(BIN)/detach $(BIN)/transport $(BIN)/relax
+	+@r=1; while :; do rr=$$$$(printf %02d $$$$r); \
+	  $(MAKE) --no-print-directory -f $(PIPE_DIR)suffusion.mk EXP=$(EXP) OUT=$(OUT) BIN=$(BIN) $(OUT)/g$(1)/x$$$${rr}_relax.h5; \
+	  if [ -n "$(DRY)" ]; then echo "# then: repeat at i = $(1) until an extraction erodes nothing (at most $(MAX_REPETITIONS)), then $@"; break; fi; \
+	  n=$$$$($(BIN)/analyse --in $(OUT)/g$(1)/x$$$${rr}_transport.h5 --out - --quiet --set analyse.what=value --set analyse.key=eroded_count_step); \
+	  echo "i = $(1), repetition $$$$r: eroded $$$$n particles"; \
+	  if [ "$$$$n" = 0 ] || [ $$$$r -ge $(MAX_REPETITIONS) ]; then cp $(OUT)/g$(1)/x$$$${rr}_relax.h5 $$@.tmp && mv $$@.tmp $$@; break; fi; \
+	  r=$$$$((r+1)); \
+	done
+
+.PHONY: gradient-$(1)
+gradient-$(1): $(OUT)/g$(1)/final.h5
+endef
+$(foreach g,$(GRADIENTS),$(eval $(call gradient_rules,$(g))))
+
+# Repetition NN+1 starts from the relaxed state of repetition NN at the same gradient.
+define repetition_rule
+$(OUT)/g%/x$(2)_flow.h5: $(OUT)/g%/x$(1)_relax.h5 $(CONFIG) $(BIN)/flow
+	$(BIN)/flow --in $$< --out $$@ $(RUN) --set flow.gradient=$$*
+endef
+$(foreach r,$(shell seq 1 $$(( $(MAX_REPETITIONS) - 1 ))),$(eval $(call repetition_rule,$(shell printf %02d $(r)),$(shell printf %02d $$(( $(r) + 1 ))))))
+
+$(OUT)/g%_detach.h5: $(OUT)/g%_flow.h5 $(CONFIG) $(BIN)/detach
+	$(BIN)/detach --in $< --out $@ $(RUN)
+
+$(OUT)/g%_transport.h5: $(OUT)/g%_detach.h5 $(CONFIG) $(BIN)/transport
+	$(BIN)/transport --in $< --out $@ $(RUN) \
+	  --set transport.gradient_step=$(call step_index,$(patsubst g%,%,$(notdir $(patsubst %/,%,$(dir $@))))) \
+	  --set transport.repetition=$$(basename $@ | sed 's/^x0*\([0-9]*\)_.*/\1/')
+
+$(OUT)/g%_relax.h5: $(OUT)/g%_transport.h5 $(CONFIG) $(BIN)/relax
+	$(BIN)/relax --in $< --out $@ $(RUN)
+
+# --- the summary: one row per extraction, in order -----------------------------------------------
+$(OUT)/summary.csv: $(OUT)/g$(LAST_GRADIENT)/final.h5 $(BIN)/analyse
+	$(BIN)/analyse --out $@ --force --quiet --set analyse.what=extraction_table \
+	  $(foreach g,$(GRADIENTS),$$(ls $(OUT)/g$(g)/x*_relax.h5 | sort | sed 's/^/--in /'))
+
+# --- the paper's method checks (Figures 2 and 3) --------------------------------------------------
+LAMBDAS ?= 0.001 0.002 0.005 0.01 0.02 0.05 0.1 0.2 0.5 1
+FIG3_GRADIENT ?= 1.2
+FIG3_CYCLES ?= 10 100 300 1000 3000 10000 30000
+method-figures: $(OUT)/method/fig2_detached_vs_threshold.csv $(OUT)/method/fig3_detached_vs_cycles.csv
+
+$(OUT)/method/flow_i0.h5: $(OUT)/compress.h5 $(CONFIG) $(BIN)/flow
+	@mkdir -p $(@D)
+	$(BIN)/flow --in $< --out $@ $(RUN) --set flow.gradient=0
+$(OUT)/method/detach_i0.h5: $(OUT)/method/flow_i0.h5 $(CONFIG) $(BIN)/detach
+	$(BIN)/detach --in $< --out $@ $(RUN)
+$(OUT)/method/fig2_detached_vs_threshold.csv: $(OUT)/method/detach_i0.h5 $(BIN)/analyse
+	$(BIN)/analyse --in $< --out $@ --force --quiet --set analyse.what=detached_vs_threshold --set "analyse.thresholds=$(LAMBDAS)"
+
+$(OUT)/method/flow_fig3.h5: $(OUT)/compress.h5 $(CONFIG) $(BIN)/flow
+	@mkdir -p $(@D)
+	$(BIN)/flow --in $< --out $@ $(RUN) --set flow.gradient=$(FIG3_GRADIENT)
+$(OUT)/method/detach_c%.h5: $(OUT)/method/flow_fig3.h5 $(CONFIG) $(BIN)/detach
+	$(BIN)/detach --in $< --out $@ $(RUN) --set detach.cycles=$*
+$(OUT)/method/fig3_detached_vs_cycles.csv: $(foreach c,$(FIG3_CYCLES),$(OUT)/method/detach_c$(c).h5) $(BIN)/analyse
+	$(BIN)/analyse --out $@ --force --quiet --set analyse.what=detached_vs_cycles $(foreach f,$(filter %.h5,$^),--in $(f))

@@ -1,0 +1,139 @@
+// PFV benchmark: seconds per phase, peak RSS and permeability vs Kozeny-Carman.
+//
+// Usage: bench_flow [N ...]            random relaxed packings of N spheres (default 5000 50000)
+//        bench_flow --file state.bin   a raw little-endian float64 file: Lx Ly Lz, then x y z r per sphere
+// Options: --solver cholmod|cg, --repeat k (best of k), --seed s, --no-constrictions.
+// One core: run with OMP_NUM_THREADS=1 (the geometry loops are OpenMP-parallel).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "flow_solver.h"
+#include "triangulation.h"
+
+using namespace suff;
+
+namespace {
+
+long peak_rss_kb() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
+  return -1;
+}
+
+bool read_raw(const std::string& path, std::vector<Vec3>& x, std::vector<double>& r, Vec3& L) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return false;
+  f.clear();
+  f.seekg(0, std::ios::end);
+  size_t bytes = static_cast<size_t>(f.tellg());
+  f.seekg(0);
+  std::vector<double> d(bytes / sizeof(double));
+  f.read(reinterpret_cast<char*>(d.data()), static_cast<std::streamsize>(d.size() * sizeof(double)));
+  if (d.size() < 3 || (d.size() - 3) % 4 != 0) return false;
+  L = Vec3(d[0], d[1], d[2]);
+  size_t n = (d.size() - 3) / 4;
+  x.resize(n);
+  r.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    x[i] = Vec3(d[3 + 4 * i], d[4 + 4 * i], d[5 + 4 * i]);
+    r[i] = d[6 + 4 * i];
+  }
+  return true;
+}
+
+void run(const std::string& label, const std::vector<Vec3>& x, const std::vector<double>& r, const Vec3& L,
+         const FlowParams& fp, int repeat) {
+  FlowResult best;
+  double best_total = 1e300;
+  for (int k = 0; k < repeat; ++k) {
+    FlowResult res = solve_flow(x, r, L, fp);
+    if (res.timings.total() < best_total) {
+      best_total = res.timings.total();
+      best = std::move(res);
+    }
+  }
+  double vs = 0, dsum = 0;
+  for (double q : r) {
+    vs += 4.0 / 3.0 * M_PI * q * q * q;
+    dsum += 2 * q;
+  }
+  const double n = 1 - vs / L.prod(), d = dsum / r.size();
+  const double kc = d * d * n * n * n / (180 * (1 - n) * (1 - n));
+  const FlowTimings& t = best.timings;
+  Vec3 expected = -best.pressure_gradient * L.prod();
+  std::printf("%s: spheres %zu, pores %zu, throats %zu, hidden %d, margin %.3g m (retries %d)\n", label.c_str(),
+              x.size(), best.net.pores.size(), best.net.throats.size(), best.hidden_spheres, best.net.margin,
+              best.net.margin_retries);
+  std::printf("  seconds: triangulate %.4f  geometry %.4f  assemble %.4f  factorise %.4f  solve %.4f  forces %.4f"
+              "  total %.4f  (best of %d, solver %s)\n",
+              t.triangulate, t.geometry, t.assemble, t.factorise, t.solve, t.forces, t.total(), repeat,
+              fp.solver.c_str());
+  std::printf("  per sphere: %.2f us;  peak RSS %.1f MB\n", 1e6 * t.total() / x.size(), peak_rss_kb() / 1024.0);
+  std::printf("  porosity %.4f, mean d %.4g m: k = %.4g m^2, Kozeny-Carman %.4g m^2, ratio %.3f\n", n, d,
+              best.permeability, kc, best.permeability / kc);
+  std::printf("  total force error %.2e (relative), max flux residual %.2e, guarded lengths %d, clamped areas %d\n",
+              (best.total_force - expected).norm() / expected.norm(), best.max_flux_residual,
+              best.net.guarded_lengths, best.net.clamped_fluid_areas);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> sizes;
+  std::string file;
+  FlowParams fp;
+  fp.gradient = 1.0;
+  int repeat = 3;
+  unsigned seed = 1;
+  for (int a = 1; a < argc; ++a) {
+    std::string s = argv[a];
+    if (s == "--file" && a + 1 < argc) file = argv[++a];
+    else if (s == "--solver" && a + 1 < argc) fp.solver = argv[++a];
+    else if (s == "--repeat" && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
+    else if (s == "--seed" && a + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++a]));
+    else if (s == "--margin" && a + 1 < argc) fp.image_margin = std::atof(argv[++a]);
+    else if (s == "--no-constrictions") fp.constrictions = false;
+    else if (!s.empty() && std::isdigit(static_cast<unsigned char>(s[0]))) sizes.push_back(std::atoi(s.c_str()));
+    else {
+      std::fprintf(stderr, "usage: bench_flow [N ...] [--file raw.bin] [--solver cholmod|cg] [--repeat k]\n");
+      return 2;
+    }
+  }
+  try {
+    if (!file.empty()) {
+      std::vector<Vec3> x;
+      std::vector<double> r;
+      Vec3 L;
+      if (!read_raw(file, x, r, L)) {
+        std::fprintf(stderr, "bench_flow: cannot read %s\n", file.c_str());
+        return 3;
+      }
+      run(file, x, r, L, fp, repeat);
+      return 0;
+    }
+    if (sizes.empty()) sizes = {5000, 50000};
+    for (int n : sizes) {
+      std::vector<Vec3> x;
+      std::vector<double> r;
+      auto t0 = std::chrono::steady_clock::now();
+      // Diameters uniform in [1, 3] mm, relaxed from a random placement at solid fraction 0.6.
+      Vec3 L = random_periodic_packing(n, 0.5e-3, 1.5e-3, 0.6, seed, 400, x, r);
+      double tg = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("packing of %d spheres generated in %.2f s (not timed below)\n", n, tg);
+      run("random N=" + std::to_string(n), x, r, L, fp, n > 20000 ? 1 : repeat);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_flow: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

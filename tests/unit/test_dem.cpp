@@ -1,0 +1,431 @@
+// DEM engine: collisions, periodic contacts through every face/edge/corner, neighbour list vs
+// brute force, servo, exact restart, thread determinism, blow-up detection, parameter checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <cstdio>
+#include <omp.h>
+#include <Eigen/Geometry>
+
+#include "dem.h"
+#include "dem_sample.h"
+#include "errors.h"
+#include "neighbor_list.h"
+
+using namespace suff;
+
+namespace {
+
+// Servo off: strain rate 0 on every axis.
+void fixed_cell(State& s) {
+  for (int a = 0; a < 3; ++a) s.servo.mode[a] = ServoMode::strain_rate;
+  s.servo.goal.setZero();
+  s.cell.strain_rate.setZero();
+}
+
+State two_spheres(const Vec3& L, const Vec3& xa, const Vec3& xb, double r) {
+  State s;
+  s.cell.edges = L;
+  s.cell.reference_edges = L;
+  s.particles.resize(2);
+  s.particles.position[0] = xa;
+  s.particles.position[1] = xb;
+  s.particles.radius = {r, r};
+  s.particles.id = {10, 11};
+  assign_masses(s.particles, 2650);
+  fixed_cell(s);
+  return s;
+}
+
+DemParams no_damping() {
+  DemParams p;
+  p.local_damping = 0;
+  return p;
+}
+
+// Bitwise comparison of dynamic state.
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0);
+}
+
+}  // namespace
+
+TEST(Dem, TimeStepFormula) {
+  State s = two_spheres(Vec3(1e-2, 1e-2, 1e-2), Vec3(1e-3, 1e-3, 1e-3), Vec3(5e-3, 1e-3, 1e-3), 2e-4);
+  DemParams p;
+  DemEngine e(s, p);
+  // 0.5 * R * sqrt(rho / E)
+  EXPECT_NEAR(s.time_step, 0.5 * 2e-4 * std::sqrt(2650 / 1e8), 1e-18);
+}
+
+TEST(Dem, HeadOnCollisionRestitutionOne) {
+  const double r = 1e-4, v0 = 0.01;
+  State s = two_spheres(Vec3(2e-3, 2e-3, 2e-3), Vec3(0.7e-3, 1e-3, 1e-3), Vec3(0.7e-3 + 2 * r + 1e-6, 1e-3, 1e-3), r);
+  s.particles.velocity[0] = Vec3(v0, 0, 0);
+  s.particles.velocity[1] = Vec3(-v0, 0, 0);
+  DemParams p = no_damping();
+  p.timestep_safety = 0.002;
+  DemEngine e(s, p);
+  bool touched = false;
+  int guard = 0;
+  for (;;) {
+    e.step();
+    if (e.contact_count() > 0) touched = true;
+    if (touched && e.contact_count() == 0) break;
+    ASSERT_LT(++guard, 200000);
+  }
+  e.run(5);
+  const double vrel = (s.particles.velocity[1] - s.particles.velocity[0]).dot(Vec3(1, 0, 0));
+  EXPECT_TRUE(touched);
+  EXPECT_NEAR(vrel / (2 * v0), 1.0, 1e-6);  // separating at the approach speed
+  EXPECT_NEAR(s.particles.velocity[0][1], 0, 1e-15);
+  // momentum conserved
+  EXPECT_NEAR((s.particles.velocity[0] + s.particles.velocity[1]).norm(), 0, 1e-15);
+}
+
+TEST(Dem, StaticOverlapForceMatchesHand) {
+  const double r = 1e-4, dn = 1e-6;
+  State s = two_spheres(Vec3(2e-3, 2e-3, 2e-3), Vec3(1e-3, 1e-3, 1e-3), Vec3(1e-3, 1e-3, 1e-3 + 2 * r - dn), r);
+  DemEngine e(s, DemParams());
+  e.step();
+  ParticleContactSummary a = e.particle_contacts(0), b = e.particle_contacts(1);
+  const double kn = 1e8 * r;  // E R for equal spheres
+  EXPECT_EQ(a.contact_count, 1);
+  EXPECT_NEAR(a.force_sum[2], -kn * dn, 1e-12 * kn * dn);
+  EXPECT_NEAR(b.force_sum[2], kn * dn, 1e-12 * kn * dn);
+  EXPECT_NEAR(a.mean_force, kn * dn, 1e-12 * kn * dn);
+  // Love-Weber: sigma_zz = Fn * |l| / V, compression positive
+  EXPECT_NEAR(e.stress()(2, 2), kn * dn * (2 * r - dn) / 8e-9, 1e-9 * kn * dn * 2 * r / 8e-9);
+  EXPECT_NEAR(e.stress()(0, 0), 0, 1e-12);
+}
+
+// A pair straddling each of the 26 faces/edges/corners: contact found with the right shift,
+// forces (normal + shear from relative velocity and the cell's strain rate) equal to the hand
+// value, equal and opposite.
+static void periodic_pairs_case(const Vec3& L, double r) {
+  int cases = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (!dx && !dy && !dz) continue;
+        const Vec3 dir(dx, dy, dz);
+        const Vec3 u = dir.normalized();
+        const double dn = 2e-3 * r;
+        const Vec3 xa = 0.5 * L + dir.cwiseProduct(0.5 * L - Vec3::Constant(0.4 * r));
+        const Vec3 xb_true = xa + u * (2 * r - dn);
+        State s;
+        s.cell.edges = L;
+        s.cell.reference_edges = L;
+        s.cell.strain_rate = Vec3(-2.0, 1.0, -0.5);
+        s.servo.mode[0] = s.servo.mode[1] = s.servo.mode[2] = ServoMode::strain_rate;
+        s.servo.goal = s.cell.strain_rate;
+        Int3 shift;
+        const Vec3 xb = s.cell.wrap(xb_true, &shift);
+        s.particles.resize(2);
+        s.particles.position = {xa, xb};
+        s.particles.radius = {r, r};
+        s.particles.id = {1, 2};
+        s.particles.velocity = {Vec3(1e-3, -2e-3, 3e-3), Vec3(-1e-3, 4e-3, 1e-3)};
+        s.particles.angular_velocity = {Vec3(1, 2, 3), Vec3(-2, 1, 0.5)};
+        assign_masses(s.particles, 2650);
+        DemParams p;
+        DemEngine e(s, p);
+        const double dt = s.time_step;
+        e.step();
+        e.sync_to_state();
+        ASSERT_EQ(s.contacts.size(), 1u) << "dir " << dir.transpose();
+        EXPECT_EQ(s.contacts.i1[0], 0);
+        EXPECT_EQ(s.contacts.i2[0], 1);
+        EXPECT_EQ(s.contacts.shift[0], shift) << "dir " << dir.transpose();
+        // hand value of the force on particle 1 after one step
+        const double kn = 1e8 * r, ks = 0.3 * kn;
+        const Vec3 n = u;
+        const double a = r - dn / 2;
+        const Vec3 v1(1e-3, -2e-3, 3e-3), v2(-1e-3, 4e-3, 1e-3), w1(1, 2, 3), w2(-2, 1, 0.5);
+        const Vec3 l = u * (2 * r - dn);
+        const Vec3 vc = v2 - v1 + Vec3(-2.0, 1.0, -0.5).cwiseProduct(l) - (a * w1 + a * w2).cross(n);
+        Vec3 fs = ks * (vc - vc.dot(n) * n) * dt;
+        const double cap = kn * dn * std::tan(M_PI / 6);
+        if (fs.norm() > cap) fs *= cap / fs.norm();
+        const Vec3 f1 = -kn * dn * n + fs;
+        const ParticleContactSummary A = e.particle_contacts(0), B = e.particle_contacts(1);
+        EXPECT_LT((A.force_sum - f1).norm(), 1e-9 * f1.norm()) << "dir " << dir.transpose();
+        EXPECT_LT((A.force_sum + B.force_sum).norm(), 1e-15 * f1.norm());
+        EXPECT_GT(fs.norm(), 1e-4 * f1.norm());  // the shear part is really tested
+        ++cases;
+      }
+  EXPECT_EQ(cases, 26);
+}
+
+TEST(Dem, PeriodicContactsEveryFaceEdgeCorner) { periodic_pairs_case(Vec3(1.0e-3, 1.2e-3, 1.4e-3), 1e-4); }
+
+TEST(Dem, PeriodicContactsSmallCellTwoBins) {
+  // cutoff = 2R + skin = 2.3e-4: 2 bins along x (5e-4), 1 bin along y and z (4.4e-4, 2.4e-4 would be 1)
+  periodic_pairs_case(Vec3(5.0e-4, 4.4e-4, 4.2e-4), 1e-4);
+}
+
+TEST(NeighbourList, MatchesBruteForceInCellsOfEverySize) {
+  for (double Lx : {2.2e-4, 4.5e-4, 7.5e-4, 1.5e-3}) {
+    State s = random_loose_packing(150, 1e-4, 2e-4, 0.2, 7);
+    // rescale the cell and the positions to the wanted size (radii as drawn, overlaps allowed)
+    const Vec3 L(Lx, 1.3 * Lx, 0.9 * std::max(Lx, 4.1e-4));
+    for (auto& x : s.particles.position) x = x.cwiseQuotient(s.cell.edges).cwiseProduct(L);
+    s.cell.edges = L;
+    std::vector<PairKey> a, b;
+    find_candidate_pairs(s.cell, s.particles.position, s.particles.radius, 1e-4, a, 2);
+    find_candidate_pairs_brute_force(s.cell, s.particles.position, s.particles.radius, 1e-4, b);
+    ASSERT_GT(b.size(), 0u) << "L = " << L.transpose();
+    ASSERT_EQ(a.size(), b.size()) << "L = " << L.transpose();
+    for (size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(a[k] == b[k]);
+  }
+}
+
+TEST(Dem, TinyCellMultipleImagesForceSum) {
+  // one bin per axis; particle 1 touches several images of particle 0
+  const double r = 1e-4;
+  const Vec3 L(2.1e-4, 3.0e-4, 2.05e-4);
+  State s = two_spheres(L, Vec3(0.5e-4, 0.5e-4, 0.5e-4), Vec3(1.55e-4, 1.6e-4, 1.45e-4), r);
+  DemParams p;
+  p.max_overlap_ratio = 1.0;
+  DemEngine e(s, p);
+  e.step();
+  // brute force reference: sum over every image touching
+  Vec3 f = Vec3::Zero();
+  int count = 0;
+  const Vec3 xa(0.5e-4, 0.5e-4, 0.5e-4), xb(1.55e-4, 1.6e-4, 1.45e-4);
+  for (int i = -2; i <= 2; ++i)
+    for (int j = -2; j <= 2; ++j)
+      for (int k = -2; k <= 2; ++k) {
+        const Vec3 l = xb + Vec3(i * L[0], j * L[1], k * L[2]) - xa;
+        const double dn = 2 * r - l.norm();
+        if (dn > 0) { f += -1e8 * r * dn * l.normalized(); ++count; }
+      }
+  ASSERT_GT(count, 2);
+  const ParticleContactSummary A = e.particle_contacts(0);
+  EXPECT_EQ(A.contact_count, count);
+  EXPECT_LT((A.force_sum - f).norm(), 1e-9 * A.mean_force * count);
+}
+
+TEST(Dem, RejectsCellSmallerThanDiameter) {
+  State s = two_spheres(Vec3(1.9e-4, 1e-3, 1e-3), Vec3(0.5e-4, 0.5e-4, 0.5e-4), Vec3(0.5e-4, 5e-4, 5e-4), 1e-4);
+  try {
+    DemEngine e(s, DemParams());
+    FAIL() << "no error";
+  } catch (const RuntimeFailure& err) {
+    EXPECT_NE(std::string(err.what()).find("own image"), std::string::npos) << err.what();
+  }
+}
+
+TEST(Dem, BadParametersAreErrors) {
+  State s = two_spheres(Vec3(1e-3, 1e-3, 1e-3), Vec3(1e-4, 1e-4, 1e-4), Vec3(5e-4, 5e-4, 5e-4), 1e-4);
+  DemParams p;
+  p.friction_angle = 95;
+  EXPECT_THROW(DemEngine(s, p), ConfigError);
+  ServoParams sp;
+  sp.stress_tolerance = -1;
+  EXPECT_THROW(DemEngine(s, DemParams(), sp), ConfigError);
+  s.particles.radius[1] = 0;
+  EXPECT_THROW(DemEngine(s, DemParams()), InputError);
+}
+
+TEST(Dem, BlowUpOverlappingParticles) {
+  State s = two_spheres(Vec3(1e-3, 1e-3, 1e-3), Vec3(4e-4, 5e-4, 5e-4), Vec3(5.5e-4, 5e-4, 5e-4), 1e-4);
+  DemEngine e(s, DemParams());
+  try {
+    e.run(10);
+    FAIL() << "no error";
+  } catch (const RuntimeFailure& err) {
+    const std::string m = err.what();
+    EXPECT_NE(m.find("overlap ratio"), std::string::npos) << m;
+    EXPECT_NE(m.find("id 10"), std::string::npos) << m;
+  }
+}
+
+// ---------------------------------------------------------------- servo and dense samples
+
+namespace {
+
+ServoParams fast_servo() {
+  ServoParams sp;
+  sp.max_strain_rate = 100;
+  return sp;
+}
+
+// A few hundred spheres (d = 0.2..0.6 mm), loose, compressed isotropically to 100 kPa.
+struct Compressed {
+  State state;
+  bool reached = false;
+  int64_t steps = 0;
+  double seconds = 0;
+};
+
+const Compressed& compressed_sample() {
+  static Compressed c = [] {
+    Compressed r;
+    r.state = random_loose_packing(300, 2e-4, 6e-4, 0.3, 42);
+    DemParams p;
+    DemEngine e(r.state, p, fast_servo(), 2);
+    e.set_isotropic_stress_goal(1e5);
+    const double t0 = omp_get_wtime();
+    r.steps = e.run_until_goal(400000, 100, &r.reached);
+    r.seconds = omp_get_wtime() - t0;
+    e.sync_to_state();
+    return r;
+  }();
+  return c;
+}
+
+}  // namespace
+
+TEST(DemServo, IsotropicCompressionTo100kPa) {
+  const Compressed& c = compressed_sample();
+  std::printf("compression: %lld steps, %.2f s, porosity %.3f\n", static_cast<long long>(c.steps), c.seconds,
+              c.state.porosity);
+  ASSERT_TRUE(c.reached) << "steps " << c.steps << " unbalanced " << c.state.unbalanced_force << " stress "
+                         << c.state.stress.diagonal().transpose();
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(c.state.stress(a, a), 1e5, 1e3);
+  EXPECT_LT(c.state.unbalanced_force, 1e-3);
+  EXPECT_GT(c.state.contacts.size(), 300u);  // a real force network (> 2 contacts per particle)
+  EXPECT_LT(c.state.porosity, 0.5);
+  // the stored strain is consistent with the edges
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(c.state.cell.strain[a], std::log(c.state.cell.edges[a] / c.state.cell.reference_edges[a]), 1e-12);
+}
+
+TEST(DemServo, StressRecomputedFromSyncedContacts) {
+  // Love-Weber stress recomputed by hand from the synced contacts equals the engine's stress
+  // (up to the one step between force computation and sync).
+  const Compressed& c = compressed_sample();
+  const State& s = c.state;
+  Mat3 sig = Mat3::Zero();
+  for (size_t k = 0; k < s.contacts.size(); ++k) {
+    const int i = s.contacts.i1[k], j = s.contacts.i2[k];
+    const Vec3 l = s.particles.position[j] + s.contacts.shift[k].cast<double>().cwiseProduct(s.cell.edges) -
+                   s.particles.position[i];
+    const Vec3 f_on_1 = s.contacts.normal_force[k] + s.contacts.shear_force[k];
+    sig -= f_on_1 * l.transpose();
+  }
+  sig /= s.cell.volume();
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(sig(a, a), s.stress(a, a), 2e3);
+}
+
+static State run_steps(State s, int64_t n, int threads) {
+  DemEngine e(s, DemParams(), fast_servo(), threads);
+  e.run(n);
+  e.sync_to_state();
+  return s;
+}
+
+static void expect_bitwise_equal(const State& a, const State& b) {
+  EXPECT_TRUE(same_bits(a.particles.position, b.particles.position));
+  EXPECT_TRUE(same_bits(a.particles.velocity, b.particles.velocity));
+  EXPECT_TRUE(same_bits(a.particles.angular_velocity, b.particles.angular_velocity));
+  EXPECT_TRUE(same_bits(a.contacts.shear_force, b.contacts.shear_force));
+  EXPECT_TRUE(same_bits(a.contacts.rolling_moment, b.contacts.rolling_moment));
+  EXPECT_EQ(a.contacts.i1, b.contacts.i1);
+  EXPECT_EQ(a.contacts.i2, b.contacts.i2);
+  EXPECT_EQ(0, std::memcmp(a.cell.edges.data(), b.cell.edges.data(), sizeof(Vec3)));
+  EXPECT_EQ(0, std::memcmp(a.cell.strain_rate.data(), b.cell.strain_rate.data(), sizeof(Vec3)));
+  EXPECT_EQ(0, std::memcmp(a.stress.data(), b.stress.data(), sizeof(Mat3)));
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+}
+
+// Start from the loose sample under fast compression: contacts form and break, the Verlet list is
+// rebuilt and particles wrap through the faces during the window.
+static State dynamic_start() {
+  State s = compressed_sample().state;
+  for (size_t i = 0; i < s.particles.size(); ++i)
+    s.particles.velocity[i] += Vec3(std::sin(1.0 * i), std::cos(2.0 * i), std::sin(3.0 * i)) * 0.05;
+  s.servo.goal = Vec3(1.5e5, 1e5, 0.5e5);
+  return s;
+}
+
+// Number of particles that crossed a face between a and b.
+static int wraps(const State& a, const State& b) {
+  int n = 0;
+  for (size_t i = 0; i < a.particles.size(); ++i)
+    for (int q = 0; q < 3; ++q)
+      if (std::abs(a.particles.position[i][q] - b.particles.position[i][q]) > 0.5 * a.cell.edges[q]) ++n;
+  return n;
+}
+
+TEST(DemRestart, SplitRunBitwiseEqualToOneRun) {
+  const State s0 = dynamic_start();
+  ASSERT_GT(s0.contacts.size(), 50u);
+  const State one = run_steps(s0, 1500, 1);
+  State part = run_steps(s0, 700, 1);
+  const State copy = part;
+  const State two = run_steps(copy, 800, 1);
+  expect_bitwise_equal(one, two);
+  // something really happened in the window: wraps through faces, contacts made and lost
+  EXPECT_GT(wraps(s0, one), 0);
+  EXPECT_NE(s0.contacts.size(), one.contacts.size());
+}
+
+TEST(DemRestart, CompressedSampleSplitRun) {
+  const State& s0 = compressed_sample().state;
+  const State one = run_steps(s0, 600, 2);
+  const State two = run_steps(run_steps(s0, 250, 2), 350, 2);
+  expect_bitwise_equal(one, two);
+}
+
+TEST(DemThreads, OneAndTwoThreadsBitwiseEqual) {
+  const State s0 = dynamic_start();
+  const State a = run_steps(s0, 1000, 1);
+  const State b = run_steps(s0, 1000, 2);
+  expect_bitwise_equal(a, b);
+}
+
+TEST(DemBlowUp, AbsurdTimeStep) {
+  State s = compressed_sample().state;
+  DemParams p;
+  p.timestep_safety = 8;
+  DemEngine e(s, p, fast_servo(), 1);
+  try {
+    e.run(2000);
+    FAIL() << "no error";
+  } catch (const RuntimeFailure& err) {
+    const std::string m = err.what();
+    EXPECT_NE(m.find("blow-up at step"), std::string::npos) << m;
+  }
+}
+
+TEST(DemBlowUp, EnergyCheckCatchesGrowthWithoutOverlapLimit) {
+  State s = compressed_sample().state;
+  DemParams p;
+  p.timestep_safety = 8;
+  p.max_overlap_ratio = 1.0;  // only the energy / NaN checks can stop it
+  DemEngine e(s, p, fast_servo(), 1);
+  EXPECT_THROW(e.run(5000), RuntimeFailure);
+}
+
+TEST(DemExternal, UniformForceMeanRemovedGivesNoDrift) {
+  State s = compressed_sample().state;
+  fixed_cell(s);
+  std::vector<Vec3> f(s.particles.size(), Vec3(0, 0, 1e-3));
+  DemParams nodamp;
+  nodamp.local_damping = 0;  // Cundall damping does not conserve momentum
+  DemEngine e(s, nodamp, fast_servo(), 1);
+  e.set_external_forces(&f, true);
+  const State before = s;
+  e.run(200);
+  double m = 0;
+  Vec3 p = Vec3::Zero();
+  for (size_t i = 0; i < s.particles.size(); ++i) {
+    p += s.particles.mass[i] * s.particles.velocity[i];
+    m += s.particles.mass[i];
+  }
+  // without mean removal the centre-of-mass velocity would grow by F t / m
+  const double vcm_without = 1e-3 * s.particles.size() * 200 * s.time_step / m;
+  EXPECT_LT(std::abs(p[2] / m), 1e-3 * vcm_without);
+  // with the raw forces the sample drifts
+  State t = before;
+  DemEngine e2(t, nodamp, fast_servo(), 1);
+  e2.set_external_forces(&f, false);
+  e2.run(200);
+  Vec3 q = Vec3::Zero();
+  for (size_t i = 0; i < t.particles.size(); ++i) q += t.particles.mass[i] * t.particles.velocity[i];
+  EXPECT_GT(q[2] / m, 0.3 * vcm_without);
+}

@@ -1,0 +1,254 @@
+// PFV flow solver: the exact checks of model.md §2 and robustness cases.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "flow_solver.h"
+#include "triangulation.h"
+
+using namespace suff;
+
+namespace {
+
+struct Packing {
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  Vec3 L;
+};
+
+Packing dense(int n, unsigned seed, double phi = 0.55) {
+  Packing p;
+  p.L = random_periodic_packing(n, 0.5e-3, 1.0e-3, phi, seed, 300, p.x, p.r);
+  return p;
+}
+
+FlowParams params(double i = 1.0, const std::string& axis = "z") {
+  FlowParams fp;
+  fp.gradient = i;
+  fp.axis = axis;
+  return fp;
+}
+
+double max_norm(const std::vector<Vec3>& f) {
+  double m = 0;
+  for (const Vec3& v : f) m = std::max(m, v.norm());
+  return m;
+}
+
+double max_diff(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, (a[i] - b[i]).norm());
+  return m;
+}
+
+void expect_total_force(const FlowResult& r, const Vec3& L, double tol = 1e-9) {
+  Vec3 expected = -r.pressure_gradient * L.prod();
+  Vec3 sum = Vec3::Zero();
+  for (const Vec3& f : r.fluid_force) sum += f;
+  EXPECT_LE((sum - expected).norm(), tol * expected.norm()) << "sum " << sum.transpose() << " expected "
+                                                            << expected.transpose();
+}
+
+}  // namespace
+
+TEST(Flow, TotalForceEqualsMinusGradientTimesVolume) {
+  Packing p = dense(800, 1);
+  FlowResult r = solve_flow(p.x, p.r, p.L, params(1.0));
+  ASSERT_EQ(r.fluid_force.size(), p.x.size());
+  expect_total_force(r, p.L);
+  // Downward flow: the net force points to -z.
+  EXPECT_LT(r.total_force[2], 0);
+}
+
+TEST(Flow, TotalForceOrthorhombicCellOtherAxes) {
+  Packing p = dense(700, 2);
+  // Stretch into a non-cubic cell (spheres then overlap or separate a little, which is fine here).
+  Vec3 s(1.0, 1.25, 0.85);
+  for (Vec3& x : p.x) x = x.cwiseProduct(s);
+  p.L = p.L.cwiseProduct(s);
+  for (const std::string axis : {"x", "y"}) {
+    FlowParams fp = params(0.7, axis);
+    fp.direction = "upward";
+    FlowResult r = solve_flow(p.x, p.r, p.L, fp);
+    expect_total_force(r, p.L);
+    int a = axis == "x" ? 0 : 1;
+    EXPECT_GT(r.total_force[a], 0);  // upward flow pushes toward +axis
+    EXPECT_GT(r.permeability, 0);
+  }
+}
+
+TEST(Flow, UniformPressureShiftChangesNoForce) {
+  Packing p = dense(600, 3);
+  FlowParams fp = params(2.0);
+  FlowResult r = solve_flow(p.x, p.r, p.L, fp);
+  std::vector<double> pr(r.net.pores.size()), shifted(r.net.pores.size());
+  for (size_t i = 0; i < pr.size(); ++i) {
+    pr[i] = r.net.pores[i].pressure;
+    shifted[i] = pr[i] + 12345.678;
+  }
+  std::vector<Vec3> f0 = fluid_forces(r.net, pr, r.pressure_gradient);
+  std::vector<Vec3> f1 = fluid_forces(r.net, shifted, r.pressure_gradient);
+  EXPECT_LE(max_diff(f0, r.fluid_force), 0.0);
+  EXPECT_LE(max_diff(f0, f1), 1e-8 * max_norm(f0));
+}
+
+TEST(Flow, TranslationChangesNoForce) {
+  Packing p = dense(600, 4);
+  FlowParams fp = params(1.0);
+  FlowResult r0 = solve_flow(p.x, p.r, p.L, fp);
+  Vec3 t(0.37 * p.L[0], -0.61 * p.L[1], 0.73 * p.L[2]);
+  std::vector<Vec3> moved(p.x.size());
+  for (size_t i = 0; i < p.x.size(); ++i) {
+    Vec3 y = p.x[i] + t;
+    for (int d = 0; d < 3; ++d) y[d] -= std::floor(y[d] / p.L[d]) * p.L[d];
+    moved[i] = y;
+  }
+  FlowResult r1 = solve_flow(moved, p.r, p.L, fp);
+  EXPECT_EQ(r0.net.pores.size(), r1.net.pores.size());
+  EXPECT_EQ(r0.net.throats.size(), r1.net.throats.size());
+  EXPECT_LE(max_diff(r0.fluid_force, r1.fluid_force), 1e-7 * max_norm(r0.fluid_force));
+  EXPECT_NEAR(r0.permeability, r1.permeability, 1e-9 * r0.permeability);
+}
+
+TEST(Flow, ReversingTheGradientReversesEveryForce) {
+  Packing p = dense(500, 5);
+  FlowParams down = params(1.5), up = params(1.5);
+  up.direction = "upward";
+  FlowResult a = solve_flow(p.x, p.r, p.L, down), b = solve_flow(p.x, p.r, p.L, up);
+  std::vector<Vec3> neg(b.fluid_force.size());
+  for (size_t i = 0; i < neg.size(); ++i) neg[i] = -b.fluid_force[i];
+  EXPECT_LE(max_diff(a.fluid_force, neg), 1e-9 * max_norm(a.fluid_force));
+  EXPECT_GT(max_norm(a.fluid_force), 0);
+}
+
+TEST(Flow, FluxConservedInEveryPore) {
+  Packing p = dense(1000, 6);
+  FlowResult r = solve_flow(p.x, p.r, p.L, params(1.0));
+  std::vector<double> pr(r.net.pores.size());
+  for (size_t i = 0; i < pr.size(); ++i) pr[i] = r.net.pores[i].pressure;
+  std::vector<double> out, absq;
+  flux_balance(r.net, pr, r.pressure_gradient, out, absq);
+  double qscale = 0;
+  for (double q : absq) qscale = std::max(qscale, q);
+  ASSERT_GT(qscale, 0);
+  for (size_t i = 0; i < out.size(); ++i) ASSERT_LE(std::abs(out[i]), 1e-9 * qscale) << "pore " << i;
+  EXPECT_LE(r.max_flux_residual, 1e-6);
+  // A pressure that is not the solution must violate conservation (the check can fail).
+  pr[pr.size() / 2] += 1.0;
+  flux_balance(r.net, pr, r.pressure_gradient, out, absq);
+  EXPECT_GT(std::abs(out[pr.size() / 2]), 1e-6 * qscale);
+}
+
+TEST(Flow, ConjugateGradientAgreesWithCholmod) {
+  Packing p = dense(500, 7);
+  FlowParams fp = params(1.0);
+  FlowResult a = solve_flow(p.x, p.r, p.L, fp);
+  fp.solver = "cg";
+  FlowResult b = solve_flow(p.x, p.r, p.L, fp);
+  EXPECT_LE(max_diff(a.fluid_force, b.fluid_force), 1e-6 * max_norm(a.fluid_force));
+  EXPECT_NEAR(a.permeability, b.permeability, 1e-6 * a.permeability);
+}
+
+TEST(Flow, PermeabilityIndependentOfViscosityAndGradientForcesOfViscosityAndKappa) {
+  Packing p = dense(500, 8);
+  FlowParams fp = params(1.0);
+  FlowResult a = solve_flow(p.x, p.r, p.L, fp);
+  FlowParams fq = fp;
+  fq.viscosity = 7.3e-3;
+  fq.permeability_factor = 2.5;
+  FlowResult b = solve_flow(p.x, p.r, p.L, fq);
+  EXPECT_LE(max_diff(a.fluid_force, b.fluid_force), 1e-9 * max_norm(a.fluid_force));
+  EXPECT_NEAR(b.permeability, 2.5 * a.permeability, 1e-9 * a.permeability);  // k proportional to kappa
+  FlowParams fm = fp;
+  fm.viscosity = 0.02;
+  EXPECT_NEAR(solve_flow(p.x, p.r, p.L, fm).permeability, a.permeability, 1e-9 * a.permeability);
+  FlowParams fg = fp;
+  fg.gradient = 4.0;
+  FlowResult g = solve_flow(p.x, p.r, p.L, fg);
+  EXPECT_NEAR(g.permeability, a.permeability, 1e-9 * a.permeability);
+  std::vector<Vec3> scaled(a.fluid_force.size());
+  for (size_t i = 0; i < scaled.size(); ++i) scaled[i] = 4.0 * a.fluid_force[i];
+  EXPECT_LE(max_diff(g.fluid_force, scaled), 1e-9 * max_norm(scaled));
+  // Physical order of magnitude: k within a factor 10 of Kozeny-Carman for this packing.
+  double vs = 0, dsum = 0;
+  for (double r : p.r) {
+    vs += 4.0 / 3.0 * M_PI * r * r * r;
+    dsum += 2 * r;
+  }
+  double n = 1 - vs / p.L.prod(), d = dsum / p.r.size();
+  double kc = d * d * n * n * n / (180 * (1 - n) * (1 - n));
+  EXPECT_GT(a.permeability, 0.1 * kc);
+  EXPECT_LT(a.permeability, 10 * kc);
+}
+
+TEST(Flow, ZeroGradientGivesZeroForces) {
+  Packing p = dense(300, 9);
+  FlowResult r = solve_flow(p.x, p.r, p.L, params(0.0));
+  EXPECT_LE(max_norm(r.fluid_force), 0.0);
+  EXPECT_EQ(r.permeability, 0.0);
+}
+
+TEST(Flow, SimpleCubicLatticeIsFiniteAndExact) {
+  // Co-spherical points: every cube of 8 centres is degenerate (tetrahedra share power centres).
+  const int m = 6;
+  const double a = 1e-3;
+  for (double rr : {0.45 * a, 0.5 * a}) {
+    std::vector<Vec3> x;
+    std::vector<double> r;
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j)
+        for (int k = 0; k < m; ++k) {
+          x.emplace_back((i + 0.5) * a, (j + 0.5) * a, (k + 0.5) * a);
+          r.push_back(rr);
+        }
+    Vec3 L(m * a, m * a, m * a);
+    FlowResult res = solve_flow(x, r, L, params(1.0));
+    for (const Vec3& f : res.fluid_force) ASSERT_TRUE(f.allFinite());
+    EXPECT_TRUE(std::isfinite(res.permeability));
+    EXPECT_GT(res.permeability, 0);
+    EXPECT_EQ(res.hidden_spheres, 0);
+    expect_total_force(res, L);
+    EXPECT_GT(res.net.guarded_lengths, 0);  // the degenerate throats were met and guarded
+  }
+}
+
+TEST(Flow, HiddenSphereIsCountedAndGetsNoForce) {
+  Packing p = dense(400, 10);
+  // A tiny sphere deep inside sphere 0: its power cell is empty.
+  p.x.push_back(p.x[0] + Vec3(0.1 * p.r[0], 0, 0));
+  p.r.push_back(0.05 * p.r[0]);
+  FlowResult r = solve_flow(p.x, p.r, p.L, params(1.0));
+  EXPECT_EQ(r.hidden_spheres, 1);
+  ASSERT_EQ(r.net.hidden.size(), p.x.size());
+  EXPECT_EQ(r.net.hidden.back(), 1);
+  EXPECT_EQ(r.fluid_force.back(), Vec3::Zero());
+  expect_total_force(r, p.L);
+}
+
+TEST(Flow, NoContactsStillSolves) {
+  Packing p = dense(400, 11, 0.25);
+  for (double& r : p.r) r *= 0.9;  // the relaxation leaves spheres just touching
+  // Check that the packing really has no contact.
+  double minGap = 1e9;
+  for (size_t i = 0; i < p.x.size(); ++i)
+    for (size_t j = i + 1; j < p.x.size(); ++j) {
+      Vec3 d = p.x[j] - p.x[i];
+      for (int q = 0; q < 3; ++q) d[q] -= std::round(d[q] / p.L[q]) * p.L[q];
+      minGap = std::min(minGap, d.norm() - p.r[i] - p.r[j]);
+    }
+  ASSERT_GT(minGap, 0);
+  FlowResult r = solve_flow(p.x, p.r, p.L, params(1.0));
+  expect_total_force(r, p.L);
+  EXPECT_GT(r.permeability, 0);
+  EXPECT_LE(r.max_flux_residual, 1e-6);
+}
+
+TEST(Flow, RejectsBadInput) {
+  Packing p = dense(50, 12);
+  std::vector<double> r = p.r;
+  r.pop_back();
+  EXPECT_ANY_THROW(solve_flow(p.x, r, p.L, params(1.0)));
+  FlowParams bad = params(1.0);
+  bad.axis = "w";
+  EXPECT_ANY_THROW(solve_flow(p.x, p.r, p.L, bad));
+}
