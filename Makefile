@@ -75,6 +75,12 @@ test: $(BUILD)/unit_tests $(TOOLS)
 bench: $(TOOLS) $(BENCH_BIN)
 	bash tests/bench/run_bench.sh
 
+# The README's main command: the default experiment (small, minutes on 2 cores) with its figures.
+EXP ?= data/default
+default: $(TOOLS)
+	$(MAKE) -f pipelines/suffusion.mk EXP=$(EXP) OUT=runs/$(notdir $(EXP)) suffusion method-figures
+	@echo "default experiment done: see runs/$(notdir $(EXP))/ (summary.csv and PNG plots)"
+
 clean:
 	rm -rf $(BUILD)/obj $(BUILD)/unit_tests $(BUILD)/bench $(BUILD)/libsuffusion.a bin
 

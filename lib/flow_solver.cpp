@@ -3,10 +3,14 @@
 #include <cholmod.h>
 
 #include <Eigen/IterativeLinearSolvers>
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "config.h"
@@ -22,6 +26,149 @@ double now_seconds() {
 // Pressure jump of pore[1]'s image: grad_p . (shift * L).
 inline double jump(const Throat& th, const Vec3& grad_p, const Vec3& L) {
   return grad_p[0] * th.shift[0] * L[0] + grad_p[1] * th.shift[1] * L[1] + grad_p[2] * th.shift[2] * L[2];
+}
+
+// ---- Smoothed-aggregation algebraic multigrid, used as the preconditioner of CG (solver = "amg").
+using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+struct AmgLevel {
+  SpMat A, P, R;            // operator, prolongation (fine x coarse), restriction = P^T
+  Eigen::VectorXd invdiag;
+};
+
+void gauss_seidel(const SpMat& A, const Eigen::VectorXd& invd, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                  bool forward) {
+  const int n = static_cast<int>(A.rows());
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  for (int k = 0; k < n; ++k) {
+    const int i = forward ? k : n - 1 - k;
+    double s = b[i];
+    for (int q = outer[i]; q < outer[i + 1]; ++q)
+      if (inner[q] != i) s -= val[q] * x[inner[q]];
+    x[i] = s * invd[i];
+  }
+}
+
+class Amg {
+ public:
+  void build(const SpMat& A0, double theta, int coarse_size) {
+    SpMat A = A0;
+    while (A.rows() > coarse_size && levels_.size() < 25) {
+      const int n = static_cast<int>(A.rows());
+      Eigen::VectorXd d = A.diagonal();
+      // Aggregation on strong connections |a_ij| >= theta sqrt(a_ii a_jj).
+      std::vector<int> agg(n, -1);
+      int na = 0;
+      auto strong = [&](int i, int j, double v) { return j != i && std::abs(v) >= theta * std::sqrt(d[i] * d[j]); };
+      for (int i = 0; i < n; ++i) {
+        if (agg[i] >= 0) continue;
+        bool free = true;
+        for (SpMat::InnerIterator it(A, i); it; ++it)
+          if (strong(i, static_cast<int>(it.col()), it.value()) && agg[it.col()] >= 0) { free = false; break; }
+        if (!free) continue;
+        agg[i] = na;
+        for (SpMat::InnerIterator it(A, i); it; ++it)
+          if (strong(i, static_cast<int>(it.col()), it.value())) agg[it.col()] = na;
+        ++na;
+      }
+      std::vector<int> first = agg;
+      for (int i = 0; i < n; ++i) {
+        if (first[i] >= 0) continue;
+        int best = -1;
+        double bv = 0;
+        for (SpMat::InnerIterator it(A, i); it; ++it) {
+          int j = static_cast<int>(it.col());
+          if (strong(i, j, it.value()) && first[j] >= 0 && std::abs(it.value()) > bv) {
+            bv = std::abs(it.value());
+            best = first[j];
+          }
+        }
+        agg[i] = best >= 0 ? best : na++;
+      }
+      if (na > 0.8 * n || na < 1) break;  // coarsening stalled
+      std::vector<Eigen::Triplet<double>> trip;
+      trip.reserve(n);
+      for (int i = 0; i < n; ++i) trip.emplace_back(i, agg[i], 1.0);
+      SpMat T(n, na);
+      T.setFromTriplets(trip.begin(), trip.end());
+      Eigen::VectorXd invd = d.cwiseInverse();
+      // Spectral radius of D^-1 A by a few power iterations; omega = 4 / (3 rho).
+      Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
+      double rho = 2.0;
+      for (int k = 0; k < 12; ++k) {
+        Eigen::VectorXd w = invd.asDiagonal() * (A * v);
+        rho = w.norm() / v.norm();
+        v = w / w.norm();
+      }
+      const double omega = 4.0 / (3.0 * std::max(rho, 1e-30));
+      SpMat DA = invd.asDiagonal() * A;
+      SpMat P = T - omega * (DA * T);
+      P.prune(0.0);
+      SpMat R = P.transpose();
+      SpMat Ac = R * (A * P);
+      levels_.push_back(AmgLevel{A, P, R, invd});
+      A = Ac;
+    }
+    if (levels_.empty()) levels_.push_back(AmgLevel{A, SpMat(), SpMat(), A.diagonal().cwiseInverse()});
+    coarse_ = Eigen::SparseMatrix<double>(A);
+    coarse_solver_.compute(coarse_);
+    if (coarse_solver_.info() != Eigen::Success) throw RuntimeFailure("solve_pressure: AMG coarse factorisation failed");
+    coarse_level_ = static_cast<int>(levels_.size());
+    if (levels_.back().P.size() == 0) coarse_level_ = 0;
+  }
+
+  void vcycle(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+    if (l == coarse_level_) {
+      x = coarse_solver_.solve(b);
+      return;
+    }
+    const AmgLevel& L = levels_[l];
+    x.setZero(b.size());
+    gauss_seidel(L.A, L.invdiag, b, x, true);
+    Eigen::VectorXd r = b - L.A * x;
+    Eigen::VectorXd bc = L.R * r, xc;
+    vcycle(l + 1, bc, xc);
+    x += L.P * xc;
+    gauss_seidel(L.A, L.invdiag, b, x, false);
+  }
+  int levels() const { return coarse_level_ + 1; }
+
+ private:
+  std::vector<AmgLevel> levels_;
+  Eigen::SparseMatrix<double> coarse_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_solver_;
+  int coarse_level_ = 0;
+};
+
+// Preconditioned CG; returns iterations, throws if not converged.
+int pcg(const SpMat& A, const Amg& M, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tol, int maxit,
+        double* rel_residual) {
+  const double bn = b.norm();
+  x.setZero(b.size());
+  if (bn == 0) {
+    *rel_residual = 0;
+    return 0;
+  }
+  Eigen::VectorXd r = b, z, p, Ap;
+  M.vcycle(0, r, z);
+  p = z;
+  double rz = r.dot(z);
+  for (int k = 1; k <= maxit; ++k) {
+    Ap = A * p;
+    const double alpha = rz / p.dot(Ap);
+    x += alpha * p;
+    r -= alpha * Ap;
+    *rel_residual = r.norm() / bn;
+    if (*rel_residual <= tol) return k;
+    M.vcycle(0, r, z);
+    const double rz1 = r.dot(z);
+    p = z + (rz1 / rz) * p;
+    rz = rz1;
+  }
+  throw RuntimeFailure("solve_pressure: AMG-preconditioned CG did not converge (relative residual " +
+                       std::to_string(*rel_residual) + ")");
 }
 
 }  // namespace
@@ -117,6 +264,13 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
     cholmod_common cc;
     cholmod_start(&cc);
     cc.print = 0;
+    if (const char* m = std::getenv("SUFF_CHOLMOD")) {
+      std::string mode = m;
+      if (mode.find("simplicial") != std::string::npos) cc.supernodal = CHOLMOD_SIMPLICIAL;
+      if (mode.find("amd") != std::string::npos) { cc.nmethods = 1; cc.method[0].ordering = CHOLMOD_AMD; }
+      if (mode.find("metis") != std::string::npos) { cc.nmethods = 1; cc.method[0].ordering = CHOLMOD_METIS; }
+      if (mode.find("nesdis") != std::string::npos) { cc.nmethods = 1; cc.method[0].ordering = CHOLMOD_NESDIS; }
+    }
     const size_t nnz = tx.size();
     cholmod_triplet* T = cholmod_allocate_triplet(n, n, nnz, -1, CHOLMOD_REAL, &cc);
     if (!T) {
@@ -133,6 +287,7 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
     cholmod_factor* F = A ? cholmod_analyze(A, &cc) : nullptr;
     bool ok = F && cholmod_factorize(A, F, &cc) && cc.status == CHOLMOD_OK && F->minor == static_cast<size_t>(n);
     t2 = now_seconds();
+    if (std::getenv("SUFF_CHOLMOD")) std::fprintf(stderr, "cholmod: lnz %.3g flops %.3g ordering %d super %d analyze+fact %.3f\n", cc.lnz, cc.fl, cc.selected >= 0 ? cc.method[cc.selected].ordering : -1, (int)F->is_super, t2 - t1);
     cholmod_dense* x = nullptr;
     if (ok) {
       cholmod_dense* bvec = cholmod_zeros(n, 1, CHOLMOD_REAL, &cc);
@@ -150,6 +305,25 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
     if (!ok)
       throw RuntimeFailure("solve_pressure: CHOLMOD failed (status " + std::to_string(status) +
                            "); the flow matrix is not positive definite");
+  } else if (solver == "amg") {
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(tx.size() * 2);
+    for (size_t k = 0; k < tx.size(); ++k) {
+      trip.emplace_back(ti[k], tj[k], tx[k]);
+      if (ti[k] != tj[k]) trip.emplace_back(tj[k], ti[k], tx[k]);
+    }
+    SpMat A(n, n);
+    A.setFromTriplets(trip.begin(), trip.end());
+    t1 = now_seconds();
+    Amg amg;
+    amg.build(A, 0.08, 400);
+    t2 = now_seconds();
+    Eigen::Map<const Eigen::VectorXd> bm(rhs.data(), n);
+    Eigen::VectorXd b = bm, x;
+    double res = 0;
+    int it = pcg(A, amg, b, x, cg_tolerance, 500, &res);
+    if (std::getenv("SUFF_CG")) std::fprintf(stderr, "amg: %d levels, %d iterations, residual %.3g\n", amg.levels(), it, res);
+    std::copy(x.data(), x.data() + n, p.begin());
   } else if (solver == "cg") {
     Eigen::SparseMatrix<double> A(n, n);
     std::vector<Eigen::Triplet<double>> trip;
@@ -159,17 +333,39 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
       if (ti[k] != tj[k]) trip.emplace_back(tj[k], ti[k], tx[k]);
     }
     A.setFromTriplets(trip.begin(), trip.end());
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-    cg.setTolerance(cg_tolerance);
-    cg.setMaxIterations(std::max(1000, 10 * n));
-    t1 = now_seconds();
-    cg.compute(A);
-    t2 = now_seconds();
     Eigen::Map<const Eigen::VectorXd> b(rhs.data(), n);
-    Eigen::VectorXd x = cg.solve(b);
-    if (cg.info() != Eigen::Success)
-      throw RuntimeFailure("solve_pressure: conjugate gradient did not converge (residual " +
-                           std::to_string(cg.error()) + ")");
+    Eigen::VectorXd x;
+    int iters = 0;
+    double err = 0;
+    bool conv = false;
+    if (std::getenv("SUFF_CG") && std::string(std::getenv("SUFF_CG")) == "ic") {
+      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                               Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>
+          cg;
+      cg.setTolerance(cg_tolerance);
+      cg.setMaxIterations(std::max(1000, 10 * n));
+      t1 = now_seconds();
+      cg.compute(A);
+      t2 = now_seconds();
+      x = cg.solve(b);
+      iters = static_cast<int>(cg.iterations());
+      err = cg.error();
+      conv = cg.info() == Eigen::Success;
+    } else {
+      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+      cg.setTolerance(cg_tolerance);
+      cg.setMaxIterations(std::max(1000, 10 * n));
+      t1 = now_seconds();
+      cg.compute(A);
+      t2 = now_seconds();
+      x = cg.solve(b);
+      iters = static_cast<int>(cg.iterations());
+      err = cg.error();
+      conv = cg.info() == Eigen::Success;
+    }
+    if (std::getenv("SUFF_CG")) std::fprintf(stderr, "cg: %d iterations, error %.3g\n", iters, err);
+    if (!conv)
+      throw RuntimeFailure("solve_pressure: conjugate gradient did not converge (residual " + std::to_string(err) + ")");
     std::copy(x.data(), x.data() + n, p.begin());
   } else {
     throw ConfigError("flow.solver must be cholmod or cg, got '" + solver + "'");

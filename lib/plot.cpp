@@ -27,7 +27,7 @@ void plot_png(const std::string& png, const PlotSpec& spec) {
   g << "set terminal pngcairo size 900,600 noenhanced font ',11'\n"
     << "set output " << quote(tmp) << "\n"
     << "set datafile separator ','\n"
-    << "set key autotitle columnhead\nset key top left\nset grid\n"
+    << "set key autotitle columnhead\nset key below\nset grid\n"
     << "set title " << quote(spec.title) << "\n"
     << "set xlabel " << quote(spec.xlabel) << "\nset ylabel " << quote(spec.ylabel) << "\n";
   if (spec.logx) g << "set logscale x\n";

@@ -591,11 +591,11 @@ class Reader {
  public:
   explicit Reader(const std::string& fname) : fname_(fname) {
     struct stat st;
-    if (::stat(fname.c_str(), &st) != 0) throw InputError(fname + ": cannot open state file: " + std::strerror(errno));
-    if (S_ISDIR(st.st_mode)) throw InputError(fname + ": is a directory, not a state file");
-    if (H5Fis_hdf5(fname.c_str()) <= 0) throw InputError(fname + ": not an HDF5 file");
+    if (::stat(fname.c_str(), &st) != 0) throw InputError(fname + ": /: cannot open state file: " + std::strerror(errno));
+    if (S_ISDIR(st.st_mode)) throw InputError(fname + ": /: is a directory, not a state file");
+    if (H5Fis_hdf5(fname.c_str()) <= 0) throw InputError(fname + ": /: not an HDF5 file");
     file_ = Hid(H5Fopen(fname.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-    if (!file_.ok()) throw InputError(fname + ": cannot open HDF5 file (corrupt or truncated?)");
+    if (!file_.ok()) throw InputError(fname + ": /: cannot open HDF5 file (corrupt or truncated?)");
   }
 
   [[noreturn]] void fail(const std::string& h5path, const std::string& what) const {

@@ -130,6 +130,22 @@ void check_finite_state(const State& s) {
 
 }  // namespace
 
+std::string resolve_data_path(const std::string& path) {
+  if (path.empty() || path[0] == '/' || file_exists(path)) return path;
+  char exe[4096];
+  ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n <= 0) return path;
+  exe[n] = 0;
+  std::string dir(exe);
+  for (int up = 0; up < 2; ++up) {  // strip the file name, then bin/
+    auto slash = dir.rfind('/');
+    if (slash == std::string::npos) return path;
+    dir = dir.substr(0, slash);
+  }
+  std::string candidate = dir + "/" + path;
+  return file_exists(candidate) ? candidate : path;
+}
+
 void write_text_atomic(const std::string& path, const std::string& text) {
   if (path == "-") {
     std::cout << text << std::flush;

@@ -44,4 +44,9 @@ int run_tool(int argc, char** argv, const ToolSpec& spec);
 
 const char* project_version();
 
+// A data file named in a config (e.g. pack.psd): as given if it exists (absolute, or relative to
+// the working directory), else relative to the project root (the folder above the executable's
+// bin/), so the shipped tables under data/ are found from any working directory.
+std::string resolve_data_path(const std::string& path);
+
 }  // namespace suff

@@ -79,8 +79,9 @@ $(OUT)/g$(1)/x01_flow.h5: $(call prev_final,$(1)) $(CONFIG) $(BIN)/flow
 
 $(OUT)/g$(1)/final.h5: $(call prev_final,$(1)) $(CONFIG) $(BIN)/flow $(BIN)/detach $(BIN)/transport $(BIN)/relax
 	+@r=1; while :; do rr=$$$$(printf %02d $$$$r); \
-	  $(MAKE) --no-print-directory -f $(PIPE_DIR)suffusion.mk EXP=$(EXP) OUT=$(OUT) BIN=$(BIN) $(OUT)/g$(1)/x$$$${rr}_relax.h5; \
-	  if [ -n "$(DRY)" ]; then echo "# then: repeat at i = $(1) until an extraction erodes nothing (at most $(MAX_REPETITIONS)), then $@"; break; fi; \
+	  $(MAKE) --no-print-directory -f $(PIPE_DIR)suffusion.mk EXP=$(EXP) OUT=$(OUT) BIN=$(BIN) \
+	    -o $(call prev_final,$(1)) $(OUT)/g$(1)/x$$$${rr}_relax.h5; \
+	  if [ -n "$(DRY)" ]; then echo "# then: repeat at i = $(1) while an extraction erodes something (at most $(MAX_REPETITIONS) times), then $$@"; break; fi; \
 	  n=$$$$($(BIN)/analyse --in $(OUT)/g$(1)/x$$$${rr}_transport.h5 --out - --quiet --set analyse.what=value --set analyse.key=eroded_count_step); \
 	  echo "i = $(1), repetition $$$$r: eroded $$$$n particles"; \
 	  if [ "$$$$n" = 0 ] || [ $$$$r -ge $(MAX_REPETITIONS) ]; then cp $(OUT)/g$(1)/x$$$${rr}_relax.h5 $$@.tmp && mv $$@.tmp $$@; break; fi; \

@@ -4,7 +4,9 @@
 //        bench_flow --file state.bin   a raw little-endian float64 file: Lx Ly Lz, then x y z r per sphere
 // Options: --solver cholmod|cg, --repeat k (best of k), --seed s, --no-constrictions.
 // One core: run with OMP_NUM_THREADS=1 (the geometry loops are OpenMP-parallel).
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -69,6 +71,13 @@ void run(const std::string& label, const std::vector<Vec3>& x, const std::vector
   const double kc = d * d * n * n * n / (180 * (1 - n) * (1 - n));
   const FlowTimings& t = best.timings;
   Vec3 expected = -best.pressure_gradient * L.prod();
+  if (std::getenv("SUFF_COND")) {
+    std::vector<double> c;
+    for (const Throat& th : best.net.throats) c.push_back(th.conductance / th.length);
+    std::sort(c.begin(), c.end());
+    for (double f : {0.0, 0.001, 0.01, 0.1, 0.5, 0.9, 0.99, 0.999, 1.0})
+      std::printf("  g/l quantile %.3f: %.3g\n", f, c[static_cast<size_t>(f * (c.size() - 1))]);
+  }
   std::printf("%s: spheres %zu, pores %zu, throats %zu, hidden %d, margin %.3g m (retries %d)\n", label.c_str(),
               x.size(), best.net.pores.size(), best.net.throats.size(), best.hidden_spheres, best.net.margin,
               best.net.margin_retries);
@@ -101,6 +110,7 @@ int main(int argc, char** argv) {
     else if (s == "--repeat" && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
     else if (s == "--seed" && a + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++a]));
     else if (s == "--margin" && a + 1 < argc) fp.image_margin = std::atof(argv[++a]);
+    else if (s == "--min-length" && a + 1 < argc) fp.min_throat_length = std::atof(argv[++a]);
     else if (s == "--no-constrictions") fp.constrictions = false;
     else if (!s.empty() && std::isdigit(static_cast<unsigned char>(s[0]))) sizes.push_back(std::atoi(s.c_str()));
     else {

@@ -217,7 +217,7 @@ struct AcceptCase {
 
 struct RejectCase {
   std::string name;         // file name
-  std::string h5path;       // the HDF5 path the error must name ("-" when the file is not HDF5)
+  std::string h5path;       // the HDF5 path the error must name ("/" when the file is not readable HDF5)
   std::string expect;       // a further substring the message must contain
   std::string description;
   std::function<void(const std::string& file)> make;
@@ -262,10 +262,10 @@ inline std::vector<RejectCase> reject_cases() {
   };
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   return {
-      {"not_hdf5.h5", "-", "not an HDF5 file", "a text file", [](const std::string& f) {
+      {"not_hdf5.h5", "/", "not an HDF5 file", "a text file", [](const std::string& f) {
          std::ofstream(f) << "this is not an HDF5 file\n";
        }},
-      {"truncated.h5", "-", "cannot open HDF5 file", "the first 4 KB of a valid state file", [](const std::string& f) {
+      {"truncated.h5", "/", "cannot open HDF5 file", "the first 4 KB of a valid state file", [](const std::string& f) {
          write_base(f);
          std::filesystem::resize_file(f, 4096);
        }},

@@ -1,10 +1,6 @@
 // Regenerates the committed example state files under tests/data/accept and tests/data/reject
-// (and tests/data/reject/MANIFEST.tsv). Not built by the Makefile; see tests/data/README.md:
-//   make build/libsuffusion.a
-//   g++ -std=c++17 -O1 -Ilib -I/usr/include/eigen3 -I/usr/include/hdf5/serial  (one line)
-//       tests/data/make_examples.cpp build/libsuffusion.a
-//       -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5 -fopenmp -o build/make_examples
-//   build/make_examples tests/data
+// (and tests/data/reject/MANIFEST.tsv). Not built by the Makefile; see tests/data/README.md for the
+// build command (g++ ... tests/data/make_examples.cpp build/libsuffusion.a -lhdf5 ...).
 #include <cstdio>
 #include <exception>
 

@@ -253,8 +253,8 @@ TEST(StateIo, RoundTripLargeCompressed) {
   expect_same_state(s, read_state(d / "s.h5"));
 }
 
-TEST(StateIo, ContactsStoredByIdNotSlot) {
-  // Reordering particles in the file must keep the contacts attached to the same particles.
+TEST(StateIo, ContactsAreStoredAsParticleIds) {
+  // Ids (3i+7) differ from slots: the file must hold ids, and reading must map them back to slots.
   TempDir d;
   State s = examples::random_state(3, 6, 4, 0, false);
   write_state_atomic(s, d / "s.h5");
@@ -413,7 +413,7 @@ TEST(StateIo, GeneratedRejectCasesAreRefused) {
     const std::string f = d / c.name;
     c.make(f);
     std::vector<std::string> parts{f, c.expect};
-    if (c.h5path != "-") parts.push_back(c.h5path + ":");
+    parts.push_back(": " + c.h5path + ": ");  // "<file>: <hdf5 path>: <problem>"
     expect_input_error([&] { read_state(f); }, parts);
   }
 }
@@ -456,7 +456,7 @@ TEST(StateIo, CommittedExampleFiles) {
     const std::string f = dir + "/reject/" + name;
     ASSERT_TRUE(fs::exists(f)) << f;
     std::vector<std::string> parts{f, expect};
-    if (h5path != "-") parts.push_back(h5path + ":");
+    parts.push_back(": " + h5path + ": ");
     expect_input_error([&] { read_state(f); }, parts);
   }
   EXPECT_GE(listed.size(), 20u);

@@ -1,0 +1,148 @@
+// DEM engine benchmark: ns per particle-step on 1 and 2 threads in a dense 100 kPa packing.
+// Usage: build/bench/bench_dem [N ...]   (default 5000 20000)
+// The packing (N spheres, PSD linear by mass between d = 0.15 mm and 3d, isotropic compression to
+// 100 kPa with friction 0) is prepared once and cached in build/bench_dem_<N>.bin.
+#include <omp.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "dem.h"
+#include "dem_sample.h"
+
+using namespace suff;
+
+namespace {
+
+const int kVersion = 2;
+
+bool load(const std::string& f, State& s) {
+  std::ifstream in(f, std::ios::binary);
+  if (!in) return false;
+  int v = 0;
+  uint64_t n = 0;
+  in.read(reinterpret_cast<char*>(&v), sizeof v);
+  if (v != kVersion) return false;
+  in.read(reinterpret_cast<char*>(&n), sizeof n);
+  s.particles.resize(n);
+  in.read(reinterpret_cast<char*>(s.cell.edges.data()), sizeof(Vec3));
+  in.read(reinterpret_cast<char*>(s.cell.reference_edges.data()), sizeof(Vec3));
+  in.read(reinterpret_cast<char*>(s.particles.position.data()), n * sizeof(Vec3));
+  in.read(reinterpret_cast<char*>(s.particles.radius.data()), n * sizeof(double));
+  in.read(reinterpret_cast<char*>(s.particles.mass.data()), n * sizeof(double));
+  for (uint64_t i = 0; i < n; ++i) s.particles.id[i] = static_cast<int64_t>(i);
+  return static_cast<bool>(in);
+}
+
+void save(const std::string& f, const State& s) {
+  std::ofstream out(f, std::ios::binary);
+  uint64_t n = s.particles.size();
+  out.write(reinterpret_cast<const char*>(&kVersion), sizeof kVersion);
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  out.write(reinterpret_cast<const char*>(s.cell.edges.data()), sizeof(Vec3));
+  out.write(reinterpret_cast<const char*>(s.cell.reference_edges.data()), sizeof(Vec3));
+  out.write(reinterpret_cast<const char*>(s.particles.position.data()), n * sizeof(Vec3));
+  out.write(reinterpret_cast<const char*>(s.particles.radius.data()), n * sizeof(double));
+  out.write(reinterpret_cast<const char*>(s.particles.mass.data()), n * sizeof(double));
+}
+
+State prepare(size_t n) {
+  const std::string file = "build/bench_dem_" + std::to_string(n) + ".bin";
+  State s;
+  if (load(file, s)) {
+    std::printf("N=%zu: packing loaded from %s\n", n, file.c_str());
+    return s;
+  }
+  const double t0 = omp_get_wtime();
+  s = random_loose_packing(n, 1.5e-4, 4.5e-4, 0.3, 2024);
+  DemParams p;
+  p.friction_angle = 0;
+  p.rolling_friction = 0;
+  ServoParams sp;
+  sp.max_strain_rate = 100;
+  sp.unbalanced_tolerance = 1e-2;
+  sp.stress_tolerance = 0.02;
+  DemEngine e(s, p, sp, 2);
+  e.set_isotropic_stress_goal(1e5);
+  bool ok = false;
+  const int64_t steps = e.run_until_goal(200000, 200, &ok);
+  e.sync_to_state();
+  std::printf("N=%zu: packing prepared in %.1f s (%lld steps, goal %s, p = %.1f kPa, porosity %.3f)\n", n,
+              omp_get_wtime() - t0, static_cast<long long>(steps), ok ? "reached" : "NOT reached",
+              e.mean_stress() / 1e3, s.porosity);
+  save(file, s);
+  return s;
+}
+
+long rss_kb() {
+  std::ifstream in("/proc/self/status");
+  std::string k;
+  while (in >> k) {
+    if (k == "VmRSS:") { long v; in >> v; return v; }
+  }
+  return -1;
+}
+
+struct Result {
+  double ns = 0, zc = 0, bytes = 0;
+  DemTimings tm;
+  int64_t k = 0;
+};
+
+Result time_it(const State& s0, int threads, int64_t k) {
+  State s = s0;
+  s.servo.goal = Vec3(1e5, 1e5, 1e5);
+  DemParams p;  // real friction (30 deg) and rolling resistance
+  ServoParams sp;
+  DemEngine e(s, p, sp, threads);
+  e.run(50);  // warm up: contacts form
+  const DemTimings before = e.timings();
+  const double t0 = omp_get_wtime();
+  e.run(k);
+  const double t = omp_get_wtime() - t0;
+  Result r;
+  r.ns = t / (static_cast<double>(k) * s.particles.size()) * 1e9;
+  r.zc = e.contacts_per_particle();
+  r.k = k;
+  r.tm = e.timings();
+  r.tm.forces -= before.forces;
+  r.tm.gather -= before.gather;
+  r.tm.integrate -= before.integrate;
+  r.tm.neighbours -= before.neighbours;
+  r.tm.rebuilds -= before.rebuilds;
+  const size_t n = s.particles.size();
+  const size_t state_bytes = n * (3 * sizeof(Vec3) + 2 * sizeof(double) + sizeof(int64_t) + 1);
+  r.bytes = static_cast<double>(e.memory_bytes() + state_bytes) / n;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<size_t> ns;
+  for (int i = 1; i < argc; ++i) ns.push_back(std::strtoul(argv[i], nullptr, 10));
+  if (ns.empty()) ns = {5000, 20000};
+  std::printf("%8s %12s %12s %8s %10s %10s %14s\n", "N", "ns/p-step 1t", "ns/p-step 2t", "speedup",
+              "contacts/p", "bytes/p", "RSS kB");
+  for (size_t n : ns) {
+    const State s = prepare(n);
+    const int64_t k = std::max<int64_t>(200, static_cast<int64_t>(1e7 / n));
+    Result r1 = time_it(s, 1, k);
+    Result r2 = time_it(s, 2, k);
+    std::printf("%8zu %12.1f %12.1f %8.2f %10.2f %10.0f %14ld\n", n, r1.ns, r2.ns, r1.ns / r2.ns, r1.zc,
+                r1.bytes, rss_kb());
+    for (const Result* r : {&r1, &r2}) {
+      const double tot = r->tm.forces + r->tm.gather + r->tm.integrate + r->tm.neighbours;
+      std::printf("    %s: %lld steps; forces %.0f%%, gather+integrate %.0f%%, reduce/servo %.0f%%, "
+                  "neighbours %.0f%% (%lld rebuilds)\n",
+                  r == &r1 ? "1 thread " : "2 threads", static_cast<long long>(r->k), 100 * r->tm.forces / tot,
+                  100 * r->tm.gather / tot, 100 * r->tm.integrate / tot, 100 * r->tm.neighbours / tot,
+                  static_cast<long long>(r->tm.rebuilds));
+    }
+    std::fflush(stdout);
+  }
+  return 0;
+}

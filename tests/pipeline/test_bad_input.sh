@@ -1,0 +1,43 @@
+# Bad input to the tools: a clear message naming what and where, the documented exit code, and no
+# output left behind (neither the target nor a temporary file).
+source "$(dirname "$0")/lib.sh"
+cd "$WORK"
+$BIN/pack --out pack.h5 --set count=60 --set solid_fraction=0.2 --quiet
+[ -s pack.h5 ] || fail "pack wrote nothing"
+no_output() { [ ! -e "$1" ] || fail "output $1 left behind"; ls | grep -q '\.tmp\.' && fail "temporary file left" || true; }
+
+expect_exit 3 "missing.h5" -- $BIN/flow --in missing.h5 --out o.h5; no_output o.h5
+head -c 4096 /dev/urandom > corrupt.h5
+expect_exit 3 "corrupt.h5" -- $BIN/relax --in corrupt.h5 --out o.h5; no_output o.h5
+expect_exit 2 "dem.frictoin_angle|frictoin_angle" -- $BIN/compress --in pack.h5 --out o.h5 --set frictoin_angle=20; no_output o.h5
+expect_exit 2 "compress.pressure.*range" -- $BIN/compress --in pack.h5 --out o.h5 --set compress.pressure=-1; no_output o.h5
+expect_exit 2 "unknown option" -- $BIN/compress --in pack.h5 --out o.h5 --presure 1; no_output o.h5
+echo '{"compress": {"presure": 1e5}}' > typo.json
+expect_exit 2 "typo.json.*compress.presure" -- $BIN/compress --in pack.h5 --out o.h5 --config typo.json; no_output o.h5
+echo '{"compress": ' > broken.json
+expect_exit 2 "broken.json.*JSON" -- $BIN/compress --in pack.h5 --out o.h5 --config broken.json; no_output o.h5
+expect_exit 2 "must differ" -- $BIN/relax --in pack.h5 --out pack.h5 --force
+cp pack.h5 keep.h5
+expect_exit 2 "exists.*--force" -- $BIN/pack --out keep.h5 --set count=60
+cmp -s pack.h5 keep.h5 || fail "an existing output was modified without --force"
+expect_exit 2 "threads" -- $BIN/relax --in pack.h5 --out o.h5 --threads zero; no_output o.h5
+# A stage that needs an earlier one says which.
+expect_exit 3 "fluid_force.*flow" -- $BIN/detach --in pack.h5 --out o.h5 --set detach.pressure=1e5; no_output o.h5
+expect_exit 3 "detached.*detach" -- $BIN/transport --in pack.h5 --out o.h5; no_output o.h5
+# Runtime failures: an unstable time step blows up, a cycle limit too small gives no equilibrium.
+expect_exit 1 "blow|overlap|energy|unstable" -- $BIN/compress --in pack.h5 --out o.h5 --set dem.timestep_safety=8 --quiet; no_output o.h5
+expect_exit 1 "no equilibrium within 50 cycles" -- $BIN/compress --in pack.h5 --out o.h5 --set compress.max_cycles=50 --quiet; no_output o.h5
+# The committed reject files are refused with exit 3 and a message naming the HDF5 path; the accept
+# files are read.
+for f in "$ROOT"/tests/data/reject/*.h5; do
+  expect_exit 3 "$(basename "$f")" -- $BIN/relax --in "$f" --out o.h5; no_output o.h5
+done
+for f in "$ROOT"/tests/data/accept/*.h5; do
+  $BIN/analyse --in "$f" --out - --quiet --set analyse.what=value --set analyse.key=particles > /dev/null \
+    || fail "accept file $f was refused"
+done
+# The input is never modified.
+sha=$(sha256sum pack.h5)
+$BIN/flow --in pack.h5 --out flow.h5 --set gradient=1 --quiet
+[ "$sha" = "$(sha256sum pack.h5)" ] || fail "flow modified its input"
+echo "bad input: all refused as documented"

@@ -1,0 +1,65 @@
+# A tiny end-to-end suffusion pipeline (two gradients) and its invariants; then an interrupted and
+# resumed run must redo only what was unfinished.
+source "$(dirname "$0")/lib.sh"
+N=300
+cat > "$WORK/config.json" <<JSON
+{ "pack": {"count": $N, "seed": 5, "psd": "data/psd_default.csv"},
+  "dem": {"rolling_friction": 0.025},
+  "compress": {"compaction_friction": 18} }
+JSON
+cat > "$WORK/experiment.mk" <<MK
+GRADIENTS := 0.50 1.50
+MAX_REPETITIONS := 3
+MK
+M="make --no-print-directory -f pipelines/suffusion.mk EXP=$WORK OUT=$WORK/out"
+$M suffusion
+S=$WORK/out/summary.csv
+[ -s "$S" ] || fail "no summary table"
+rows=$(($(wc -l < "$S") - 1))
+[ "$rows" -ge 2 ] || fail "summary has $rows rows, expected at least one per gradient"
+head -1 "$S" | grep -q "Mea_cum_over_M0" || fail "summary header lacks Mea_cum_over_M0"
+
+final=$WORK/out/g1.50/final.h5
+np=$(value "$final" particles)
+ne=$(value "$final" eroded_total)
+[ $((np + ne)) = $N ] || fail "particles ($np) + eroded ($ne) != $N"
+[ "$ne" -gt 0 ] || fail "nothing eroded at all (rattlers of the fines should be)"
+# Cumulative eroded mass equals the sum of the per-extraction masses; active <= all; every
+# gradient ends with an extraction that eroded nothing or at the repetition bound.
+awk -F, 'NR > 1 { s += $5; sa += $6; me = $8; mea = $9;
+   if ($9 > $8 + 1e-12) { print "active eroded exceeds eroded at row " NR; exit 1 }
+   if ($5 < 0 || $6 < 0) { print "negative mass at row " NR; exit 1 } }
+   END { if ((s - me) ^ 2 > 1e-20 || (sa - mea) ^ 2 > 1e-20) { print "cumulative " me " != sum " s; exit 1 } }' "$S" \
+  || fail "erosion record does not add up"
+for g in 0.50 1.50; do
+  last=$(ls "$WORK/out/g$g"/x*_transport.h5 | sort | tail -1)
+  n=$(value "$last" eroded_count_step)
+  reps=$(ls "$WORK/out/g$g"/x*_relax.h5 | wc -l)
+  [ "$n" = 0 ] || [ "$reps" = 3 ] || fail "gradient $g stopped after $reps repetitions with $n eroded"
+done
+# The eroded particles are finer than the controlling constriction size of their extraction.
+e1=$WORK/out/g0.50/x01_transport.h5
+dc=$(value "$e1" dc_controlling)
+h5dump -d /erosion/diameter -y -w 0 "$e1" | tr -s ' ,' '\n' | grep -E '^[0-9.e+-]+$' | tail -n +2 | \
+  awk -v dc="$dc" '$1 >= dc { print "eroded diameter " $1 " >= Dc " dc; bad = 1 } END { exit bad }' \
+  || fail "an eroded particle is not finer than Dc"
+# make -n after a complete run has nothing to do but the dry-run notes.
+if $M -n suffusion | grep -E "bin/(flow|detach|transport|relax|pack|compress) " ; then fail "make -n would rerun finished stages"; fi
+
+# Resume: remove the last extraction's relax state and everything after it, record the times of the
+# others, rerun: only the removed files are made again.
+stamp() { find "$WORK/out" -name '*.h5' ! -name final.h5 -newer "$WORK/config.json" -printf '%p %T@\n' | sort; }
+rm -f "$WORK/out/g1.50/final.h5" "$S"
+lastrelax=$(ls "$WORK/out/g1.50"/x*_relax.h5 | sort | tail -1)
+rm -f "$lastrelax"
+before=$(stamp)
+log=$($M suffusion 2>&1)
+echo "$log" | grep -q "bin/relax" || fail "the removed relax state was not remade"
+if echo "$log" | grep -E "bin/(pack|compress|flow|detach|transport) "; then fail "resume redid finished stages"; fi
+after=$(stamp)
+changed=$(diff <(echo "$before") <(echo "$after") | grep '^>' || true)
+[ "$(echo "$changed" | grep -c h5)" = 1 ] || fail "expected only $lastrelax to change, got: $changed"
+[ -s "$S" ] || fail "summary not remade"
+# Nothing half-written is left behind.
+if find "$WORK/out" -name '*.tmp*' | grep -q .; then fail "temporary files left"; fi
+echo "tiny pipeline: $rows extractions, $ne eroded, invariants hold"
