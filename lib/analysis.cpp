@@ -1,5 +1,6 @@
 #include "analysis.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -110,6 +111,160 @@ double mechanical_coordination(const std::vector<int>& z) {
   }
   long long den = static_cast<long long>(z.size()) - n0 - n1;
   return den > 0 ? double(two_nc - n1) / double(den) : 0.0;
+}
+
+}  // namespace suff
+
+namespace suff {
+
+CumulativeCurve cumulative_by_weight(const std::vector<double>& v, const std::vector<double>& w) {
+  CumulativeCurve c;
+  const size_t n = v.size();
+  if (n == 0) return c;
+  std::vector<size_t> o(n);
+  for (size_t i = 0; i < n; ++i) o[i] = i;
+  std::sort(o.begin(), o.end(), [&](size_t a, size_t b) { return v[a] < v[b] || (v[a] == v[b] && a < b); });
+  double total = 0;
+  for (double x : w) total += x;
+  double cum = 0;
+  for (size_t k = 0; k < n; ++k) {
+    cum += w[o[k]];
+    if (k + 1 < n && v[o[k + 1]] == v[o[k]]) continue;  // one point per distinct value
+    c.x.push_back(v[o[k]]);
+    c.fraction.push_back(total > 0 ? cum / total : 0.0);
+  }
+  c.fraction.back() = 1.0;
+  return c;
+}
+
+double curve_quantile(const CumulativeCurve& c, double f) {
+  if (c.x.empty()) return 0;
+  if (f <= c.fraction.front()) return c.x.front();
+  for (size_t k = 1; k < c.x.size(); ++k)
+    if (c.fraction[k] >= f) {
+      const double df = c.fraction[k] - c.fraction[k - 1];
+      return df > 0 ? c.x[k - 1] + (c.x[k] - c.x[k - 1]) * (f - c.fraction[k - 1]) / df : c.x[k];
+    }
+  return c.x.back();
+}
+
+double sphere_slab_volume(double c, double r, double z0, double z1, double period) {
+  const double pi = 3.14159265358979323846;
+  auto prim = [&](double t) { return r * r * t - t * t * t / 3; };
+  double v = 0;
+  // images whose extent [c + kL - r, c + kL + r] can meet [z0, z1]
+  const long kmin = static_cast<long>(std::floor((z0 - c - r) / period));
+  const long kmax = static_cast<long>(std::ceil((z1 - c + r) / period));
+  for (long k = kmin; k <= kmax; ++k) {
+    const double cc = c + k * period;
+    const double a = std::max(z0 - cc, -r), b = std::min(z1 - cc, r);
+    if (b > a) v += pi * (prim(b) - prim(a));
+  }
+  return v;
+}
+
+std::vector<SlabReport> slab_analysis(const State& s, int axis, int n) {
+  if (n < 1) throw ConfigError("analyse.slabs must be >= 1");
+  const auto& P = s.particles;
+  const double L = s.cell.edges[axis];
+  const double area = s.cell.volume() / L;
+  std::vector<SlabReport> out(n);
+  std::vector<std::vector<double>> d(n), m(n);
+  std::vector<double> solid(n, 0.0), fines(n, 0.0), mass(n, 0.0);
+  for (int k = 0; k < n; ++k) {
+    out[k].from = L * k / n;
+    out[k].to = L * (k + 1) / n;
+  }
+  for (size_t i = 0; i < P.size(); ++i) {
+    const double c = P.position[i][axis] - L * std::floor(P.position[i][axis] / L);
+    const double r = P.radius[i];
+    for (int k = 0; k < n; ++k) solid[k] += sphere_slab_volume(c, r, out[k].from, out[k].to, L);
+    int k = std::min(n - 1, static_cast<int>(c / L * n));
+    d[k].push_back(2 * r);
+    m[k].push_back(P.mass[i]);
+    mass[k] += P.mass[i];
+    if (P.fine.size() == P.size() && P.fine[i]) fines[k] += P.mass[i];
+  }
+  for (int k = 0; k < n; ++k) {
+    SlabReport& r = out[k];
+    r.porosity = 1 - solid[k] / (area * (r.to - r.from));
+    r.fines_mass_fraction = mass[k] > 0 ? fines[k] / mass[k] : 0;
+    r.count = static_cast<int64_t>(d[k].size());
+    r.psd = cumulative_by_weight(d[k], m[k]);
+    r.d10 = curve_quantile(r.psd, 0.1);
+    r.d50 = curve_quantile(r.psd, 0.5);
+    r.d90 = curve_quantile(r.psd, 0.9);
+  }
+  return out;
+}
+
+std::vector<double> normal_force_magnitudes(const State& s) {
+  const auto& C = s.contacts;
+  if (C.normal_force.size() != C.size()) throw InputError("state has no /contacts/normal_force");
+  std::vector<double> f(C.size());
+  for (size_t c = 0; c < C.size(); ++c) f[c] = C.normal_force[c].norm();
+  return f;
+}
+
+Histogram normalised_pdf(const std::vector<double>& v, int bins) {
+  Histogram h;
+  if (v.empty() || bins < 1) return h;
+  double mean = 0, mx = 0;
+  for (double x : v) {
+    mean += x;
+    mx = std::max(mx, x);
+  }
+  mean /= v.size();
+  if (!(mean > 0)) throw InputError("normalised_pdf: the mean is zero");
+  const double top = mx / mean;
+  h.width = top / bins;
+  h.count.assign(bins, 0);
+  for (double x : v) {
+    int k = static_cast<int>(x / mean / h.width);
+    h.count[std::min(bins - 1, std::max(0, k))]++;
+  }
+  for (int k = 0; k < bins; ++k) {
+    h.centre.push_back((k + 0.5) * h.width);
+    h.density.push_back(double(h.count[k]) / (double(v.size()) * h.width));
+  }
+  return h;
+}
+
+CoordinationReport coordination_report(const State& s) {
+  CoordinationReport r;
+  const auto& P = s.particles;
+  auto z = contacts_per_particle(s);
+  r.particles = static_cast<int64_t>(P.size());
+  r.contacts = static_cast<int64_t>(s.contacts.size());
+  r.zm = mechanical_coordination(z);
+  double fm = 0, fr = 0;
+  int64_t rat = 0, zmax = 0;
+  for (int k : z) zmax = std::max<int64_t>(zmax, k);
+  r.histogram_fine.assign(zmax + 1, 0);
+  r.histogram_coarse.assign(zmax + 1, 0);
+  for (size_t i = 0; i < P.size(); ++i) {
+    if (z[i] == 0) ++r.n0;
+    if (z[i] == 1) ++r.n1;
+    if (z[i] < 2) ++rat;
+    const bool fine = P.fine.size() == P.size() && P.fine[i];
+    (fine ? r.histogram_fine : r.histogram_coarse)[z[i]]++;
+    if (fine) {
+      fm += P.mass[i];
+      if (z[i] < 2) fr += P.mass[i];
+    }
+  }
+  r.rattler_fines_mass_share = fm > 0 ? fr / fm : 0;
+  r.rattler_number_share = P.size() ? double(rat) / P.size() : 0;
+  return r;
+}
+
+double eroded_ratio(const State& s, bool active_only) {
+  const double m0 = scalar_or(s, "fines_mass_initial", 0);
+  if (!(m0 > 0)) return 0;
+  double m = 0;
+  for (const auto& e : s.erosion)
+    if (!active_only || e.active) m += e.mass;
+  return m / m0;
 }
 
 }  // namespace suff

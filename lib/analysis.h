@@ -39,3 +39,57 @@ std::vector<int> contacts_per_particle(const State& s);
 double scalar_or(const State& s, const std::string& name, double fallback);
 
 }  // namespace suff
+
+namespace suff {
+
+// --- PSD, slabs, force PDF, coordination (model.md §5) ----------------------------------------
+
+// Cumulative distribution by mass: diameters sorted ascending with the mass fraction of particles
+// of diameter <= d (the last point is 1). Empty input gives empty vectors.
+struct CumulativeCurve {
+  std::vector<double> x, fraction;
+};
+CumulativeCurve cumulative_by_weight(const std::vector<double>& values, const std::vector<double>& weights);
+// Value below which `fraction` of the weight lies (linear interpolation of the curve; 0 if empty).
+double curve_quantile(const CumulativeCurve& c, double fraction);
+
+// Volume (m^3) of the sphere (centre c, radius r along the slab axis) between the planes z0 < z1,
+// in a periodic cell of period L along that axis (all images counted; requires r < L).
+// Exact sphere-cap volumes: pi * [r^2 t - t^3/3] between the clipped bounds.
+double sphere_slab_volume(double c, double r, double z0, double z1, double period);
+
+struct SlabReport {
+  double from = 0, to = 0;             // m, along the axis
+  double porosity = 0;                 // 1 - (sphere volume in the slab) / (slab volume)
+  double fines_mass_fraction = 0;      // mass of fines / mass (particles with centre in the slab)
+  double d10 = 0, d50 = 0, d90 = 0;    // m, by mass (centres in the slab)
+  int64_t count = 0;                   // particles with centre in the slab
+  CumulativeCurve psd;                 // by mass, diameters in m
+};
+// n slabs of equal thickness across `axis` (0, 1, 2) of the cell, from 0 to L.
+std::vector<SlabReport> slab_analysis(const State& s, int axis, int n);
+
+// |normal force| of every stored contact (N); throws InputError without /contacts/normal_force.
+std::vector<double> normal_force_magnitudes(const State& s);
+// Histogram of v / mean(v) on `bins` equal bins over [0, max(v)/mean]; density = count / (n width),
+// so it integrates to 1. Empty v gives empty vectors.
+struct Histogram {
+  std::vector<double> centre, density;
+  std::vector<int64_t> count;
+  double width = 0;
+};
+Histogram normalised_pdf(const std::vector<double>& v, int bins);
+
+struct CoordinationReport {
+  int64_t particles = 0, contacts = 0, n0 = 0, n1 = 0;
+  double zm = 0;                        // paper eq. 9
+  double rattler_fines_mass_share = 0;  // mass of fines with < 2 contacts / mass of fines present
+  double rattler_number_share = 0;      // particles with < 2 contacts / particles
+  std::vector<int64_t> histogram_fine, histogram_coarse;  // particles with k contacts, k = 0..max
+};
+CoordinationReport coordination_report(const State& s);
+
+// Eroded (active) mass of the erosion record over the initial fines mass M0 (0 if M0 unknown).
+double eroded_ratio(const State& s, bool active_only);
+
+}  // namespace suff

@@ -346,16 +346,16 @@ class DemEngineImpl {
     return e;
   }
 
-  // Elastic energy of the active contacts from the current geometry and stored history.
+  // Elastic energy of the active contacts and overlapping pairs from the geometry and history.
   double elastic_energy_from_geometry() const {
     double u = 0;
     const Vec3 L = st.cell.edges;
     for (size_t c = 0; c < key.size(); ++c) {
-      if (!active[c]) continue;
       const PairKey& k = key[c];
       Vec3 l = P.position[k.i2] - P.position[k.i1];
       for (int q = 0; q < 3; ++q) l[q] += k.s[q] * L[q];
       const double dn = P.radius[k.i1] + P.radius[k.i2] - l.norm();
+      if (!active[c] && dn <= 0) continue;  // overlapping pairs count even before they are contacts
       const double ks = prm.stiffness_ratio * kn[c];
       u += 0.5 * kn[c] * dn * dn;
       if (ks > 0) u += 0.5 * shear[c].squaredNorm() / ks;

@@ -103,11 +103,31 @@ class Amg {
         v = w / w.norm();
       }
       const double omega = 4.0 / (3.0 * std::max(rho, 1e-30));
-      SpMat DA = invd.asDiagonal() * A;
-      SpMat P = T - omega * (DA * T);
-      P.prune(0.0);
+      SpMat P;
+      {
+        // Filtered operator: strong off-diagonal couplings only, weak ones lumped onto the diagonal.
+        std::vector<Eigen::Triplet<double>> ft;
+        ft.reserve(A.nonZeros());
+        for (int i = 0; i < n; ++i) {
+          double dl = 0;
+          for (SpMat::InnerIterator it(A, i); it; ++it) {
+            int j = static_cast<int>(it.col());
+            if (j == i) dl += it.value();
+            else if (strong(i, j, it.value())) ft.emplace_back(i, j, it.value());
+            else dl += it.value();
+          }
+          ft.emplace_back(i, i, dl);
+        }
+        SpMat AF(n, n);
+        AF.setFromTriplets(ft.begin(), ft.end());
+        SpMat DA = invd.asDiagonal() * AF;
+        SpMat DAT = DA * T;
+        P = T - omega * DAT;
+        P.prune(1e-3, 1.0);
+      }
       SpMat R = P.transpose();
-      SpMat Ac = R * (A * P);
+      SpMat AP = A * P;
+      SpMat Ac = R * AP;
       levels_.push_back(AmgLevel{A, P, R, invd});
       A = Ac;
     }
@@ -192,9 +212,12 @@ void FlowParams::declare(ConfigSchema& s) {
         "floor on the throat length l_ij (degenerate, co-spherical tetrahedra share their power centre)", 1e-12, 1);
   s.add("flow", "min_fluid_area_fraction", &min_fluid_area_fraction, "-",
         "floor on the throat fluid area as a fraction of the facet area (overlapping spheres)", 1e-9, 0.5);
-  s.add("flow", "solver", &solver, "linear solver: cholmod (direct, SuiteSparse) or cg (Eigen CG, diagonal "
-        "preconditioner)", {"cholmod", "cg"});
-  s.add("flow", "cg_tolerance", &cg_tolerance, "-", "relative residual for solver = cg", 1e-16, 1e-3);
+  s.add("flow", "solver", &solver,
+        "linear solver: amg (CG + algebraic multigrid, near-linear), cholmod (direct sparse Cholesky, "
+        "superlinear), cg (CG + diagonal preconditioner, slow)",
+        {"amg", "cholmod", "cg"});
+  s.add("flow", "cg_tolerance", &cg_tolerance, "-", "relative residual at which solver = amg | cg stops", 1e-16,
+        1e-3);
   s.add("flow", "constrictions", &constrictions, "also compute the constriction radius of every throat");
 }
 
@@ -218,7 +241,7 @@ NetworkOptions FlowParams::network_options() const {
 }
 
 std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, const std::string& solver,
-                                   double cg_tolerance, FlowTimings* timings) {
+                                   double cg_tolerance, FlowTimings* timings, SolverStats* stats) {
   const int n = static_cast<int>(net.pores.size());
   const Vec3 L = net.edges;
   std::vector<double> p(n, 0.0);
@@ -264,13 +287,6 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
     cholmod_common cc;
     cholmod_start(&cc);
     cc.print = 0;
-    if (const char* m = std::getenv("SUFF_CHOLMOD")) {
-      std::string mode = m;
-      if (mode.find("simplicial") != std::string::npos) cc.supernodal = CHOLMOD_SIMPLICIAL;
-      if (mode.find("amd") != std::string::npos) { cc.nmethods = 1; cc.method[0].ordering = CHOLMOD_AMD; }
-      if (mode.find("metis") != std::string::npos) { cc.nmethods = 1; cc.method[0].ordering = CHOLMOD_METIS; }
-      if (mode.find("nesdis") != std::string::npos) { cc.nmethods = 1; cc.method[0].ordering = CHOLMOD_NESDIS; }
-    }
     const size_t nnz = tx.size();
     cholmod_triplet* T = cholmod_allocate_triplet(n, n, nnz, -1, CHOLMOD_REAL, &cc);
     if (!T) {
@@ -287,7 +303,6 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
     cholmod_factor* F = A ? cholmod_analyze(A, &cc) : nullptr;
     bool ok = F && cholmod_factorize(A, F, &cc) && cc.status == CHOLMOD_OK && F->minor == static_cast<size_t>(n);
     t2 = now_seconds();
-    if (std::getenv("SUFF_CHOLMOD")) std::fprintf(stderr, "cholmod: lnz %.3g flops %.3g ordering %d super %d analyze+fact %.3f\n", cc.lnz, cc.fl, cc.selected >= 0 ? cc.method[cc.selected].ordering : -1, (int)F->is_super, t2 - t1);
     cholmod_dense* x = nullptr;
     if (ok) {
       cholmod_dense* bvec = cholmod_zeros(n, 1, CHOLMOD_REAL, &cc);
@@ -322,7 +337,11 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
     Eigen::VectorXd b = bm, x;
     double res = 0;
     int it = pcg(A, amg, b, x, cg_tolerance, 500, &res);
-    if (std::getenv("SUFF_CG")) std::fprintf(stderr, "amg: %d levels, %d iterations, residual %.3g\n", amg.levels(), it, res);
+    if (stats) {
+      stats->iterations = it;
+      stats->levels = amg.levels();
+      stats->residual = res;
+    }
     std::copy(x.data(), x.data() + n, p.begin());
   } else if (solver == "cg") {
     Eigen::SparseMatrix<double> A(n, n);
@@ -338,20 +357,7 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
     int iters = 0;
     double err = 0;
     bool conv = false;
-    if (std::getenv("SUFF_CG") && std::string(std::getenv("SUFF_CG")) == "ic") {
-      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
-                               Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>
-          cg;
-      cg.setTolerance(cg_tolerance);
-      cg.setMaxIterations(std::max(1000, 10 * n));
-      t1 = now_seconds();
-      cg.compute(A);
-      t2 = now_seconds();
-      x = cg.solve(b);
-      iters = static_cast<int>(cg.iterations());
-      err = cg.error();
-      conv = cg.info() == Eigen::Success;
-    } else {
+    {
       Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
       cg.setTolerance(cg_tolerance);
       cg.setMaxIterations(std::max(1000, 10 * n));
@@ -363,12 +369,15 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
       err = cg.error();
       conv = cg.info() == Eigen::Success;
     }
-    if (std::getenv("SUFF_CG")) std::fprintf(stderr, "cg: %d iterations, error %.3g\n", iters, err);
+    if (stats) {
+      stats->iterations = iters;
+      stats->residual = err;
+    }
     if (!conv)
       throw RuntimeFailure("solve_pressure: conjugate gradient did not converge (residual " + std::to_string(err) + ")");
     std::copy(x.data(), x.data() + n, p.begin());
   } else {
-    throw ConfigError("flow.solver must be cholmod or cg, got '" + solver + "'");
+    throw ConfigError("flow.solver must be amg, cholmod or cg, got '" + solver + "'");
   }
   double t3 = now_seconds();
   if (timings) {
@@ -424,7 +433,8 @@ FlowResult solve_flow(const std::vector<Vec3>& position, const std::vector<doubl
   r.timings.triangulate = r.net.triangulate_seconds;
   r.timings.geometry = r.net.geometry_seconds;
   r.hidden_spheres = r.net.hidden_spheres;
-  std::vector<double> p = solve_pressure(r.net, r.pressure_gradient, params.solver, params.cg_tolerance, &r.timings);
+  std::vector<double> p = solve_pressure(r.net, r.pressure_gradient, params.solver, params.cg_tolerance, &r.timings,
+                                         &r.solver);
   double t0 = now_seconds();
   for (size_t i = 0; i < p.size(); ++i) r.net.pores[i].pressure = p[i];
   r.fluid_force = fluid_forces(r.net, p, r.pressure_gradient);

@@ -7,8 +7,16 @@
 // Unknowns: the full pressure p_i of every real pore (at its real position); an image pore has
 // p_j' = p_j + grad_p . (shift * L). Row i: sum_j (g_ij / l_ij)(p_i - p_j') = 0, image jumps on the
 // right-hand side. The constant null space is removed by fixing p = 0 in pore 0 (the discarded row is
-// implied by the others). Solved with CHOLMOD (analyze lets CHOLMOD choose its ordering) or with
-// Eigen's preconditioned conjugate gradient.
+// implied by the others). Solvers:
+//  - "amg" (default): conjugate gradient preconditioned by one V-cycle of smoothed-aggregation
+//    algebraic multigrid (aggregates of strongly coupled pores, |a_ij| >= 0.08 sqrt(a_ii a_jj);
+//    prolongation smoothed by one damped Jacobi step on the filtered operator; symmetric
+//    Gauss-Seidel smoothing; sparse LDL^T on the coarsest level), stopped at relative residual
+//    cg_tolerance. About 35-40 iterations, near-linear cost in the number of pores.
+//  - "cholmod": direct sparse Cholesky (cholmod_analyze picks AMD/METIS). Exact to round-off, but the
+//    fill-in of this 3-D graph makes it superlinear (2.8 GFlop at 5,000 spheres, ~100x that at 50,000;
+//    the Debian reference BLAS makes supernodal factorisation slow).
+//  - "cg": Eigen CG with a diagonal preconditioner (slow: conductances span ~6 decades).
 //
 // Force on sphere k from each throat (facet) it belongs to, with dp = p_i - p_j' and n the unit
 // normal from pore i into pore j:  dp * (solid_area_k + drag_share_k * fluid_area) * n, i.e.
@@ -38,13 +46,19 @@ struct FlowParams {                        // section "flow"
   double image_margin = 1.0;               // x largest diameter (grown automatically if too small)
   double min_throat_length = 1e-3;         // x mean radius of the facet's spheres
   double min_fluid_area_fraction = 0.01;   // x facet triangle area
-  std::string solver = "cholmod";          // cholmod | cg
-  double cg_tolerance = 1e-12;             // relative residual for solver = cg
-  bool constrictions = true;               // also compute every throat's constriction radius
+  std::string solver = "amg";              // amg | cholmod | cg (see below)
+  double cg_tolerance = 1e-12;             // relative residual for solver = amg | cg
+  bool constrictions = false;              // also compute every throat's constriction radius
   void declare(ConfigSchema& schema);
 
   Vec3 pressure_gradient() const;          // Pa/m
   NetworkOptions network_options() const;
+};
+
+struct SolverStats {
+  int iterations = 0;   // CG iterations (0 for cholmod)
+  int levels = 0;       // AMG levels (amg only)
+  double residual = 0;  // final relative residual (iterative solvers)
 };
 
 struct FlowTimings {
@@ -61,6 +75,7 @@ struct FlowResult {
   double max_flux_residual = 0;    // max_i |sum_j q_ij| / (sum_j |q_ij|) over pores, dimensionless
   double conductance_min = 0, conductance_max = 0;  // m^4 / (Pa s)
   int hidden_spheres = 0;
+  SolverStats solver;
   PoreNetwork net;                 // pores carry the solved full pressure
   FlowTimings timings;             // s
 };
@@ -72,7 +87,8 @@ FlowResult solve_flow(const std::vector<Vec3>& position, const std::vector<doubl
 // Building blocks (also used by the tests).
 // Solve the pressure (full pressures of the real pores) for a given network and gradient.
 std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, const std::string& solver,
-                                   double cg_tolerance = 1e-12, FlowTimings* timings = nullptr);
+                                   double cg_tolerance = 1e-12, FlowTimings* timings = nullptr,
+                                   SolverStats* stats = nullptr);
 // Fluid force on every sphere from a pore pressure vector (any vector: the tests shift it).
 std::vector<Vec3> fluid_forces(const PoreNetwork& net, const std::vector<double>& pressure, const Vec3& grad_p);
 // Net flux out of every pore (m^3/s) and the sum of |q| through its throats (for a relative measure).

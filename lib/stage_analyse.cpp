@@ -1,10 +1,14 @@
 #include "stage_analyse.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 
 #include "analysis.h"
 #include "errors.h"
+#include "export_vtk.h"
+#include "stage_triaxial.h"
 #include "plot.h"
 #include "state_io.h"
 #include "tool.h"
@@ -13,10 +17,15 @@ namespace suff {
 
 void AnalyseParams::declare(ConfigSchema& s) {
   s.add("analyse", "what", &what, "the report to make",
-        {"value", "extraction_table", "detached_vs_threshold", "detached_vs_cycles"});
+        {"value", "extraction_table", "detached_vs_threshold", "detached_vs_cycles", "psd", "csd", "slabs",
+         "force_pdf", "coordination", "triaxial_curves", "strength_vs_erosion", "export"});
   s.add("analyse", "key", &key, "scalar observable printed by what = value (e.g. eroded_count_step, porosity)");
   s.add("analyse", "thresholds", &thresholds, "space-separated lambdas for what = detached_vs_threshold");
   s.add("analyse", "plots", &plots, "write PNG plots beside the CSV");
+  s.add("analyse", "axis", &axis, "slab axis (the flow axis) for what = slabs", {"x", "y", "z"});
+  s.add("analyse", "slabs", &slabs, "", "number of slabs for what = slabs (3: bottom, middle, top)", 1, 1000);
+  s.add("analyse", "bins", &bins, "", "histogram bins for what = force_pdf", 1, 100000);
+  s.add("analyse", "labels", &labels, "curve labels, space-separated, '_' shown as a space; empty = from the states");
 }
 
 namespace {
@@ -48,6 +57,75 @@ std::string value_of(const State& s, const std::string& key, const std::string& 
     o << it->second;
   }
   return o.str() + "\n";
+}
+
+std::string csv_safe(std::string t) {
+  for (char& c : t)
+    if (c == ',' || c == '"' || c == '\n') c = ';';
+  return t;
+}
+
+std::string basename_no_ext(const std::string& path) {
+  auto slash = path.rfind('/');
+  std::string b = slash == std::string::npos ? path : path.substr(slash + 1);
+  auto dot = b.rfind('.');
+  return dot == std::string::npos ? b : b.substr(0, dot);
+}
+
+// Label of input k: analyse.labels if given, else the gradient of the state, else "not eroded" for a
+// state without erosion record, else the file name.
+std::vector<std::string> curve_labels(const AnalyseParams& p, const std::vector<std::string>& inputs,
+                                      const std::vector<State>& states) {
+  std::vector<std::string> given;
+  std::istringstream ls(p.labels);
+  for (std::string w; ls >> w;) {
+    std::replace(w.begin(), w.end(), '_', ' ');
+    given.push_back(w);
+  }
+  if (!given.empty() && given.size() != inputs.size())
+    throw ConfigError("analyse.labels: " + std::to_string(given.size()) + " labels for " +
+                      std::to_string(inputs.size()) + " inputs");
+  std::vector<std::string> out;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    if (!given.empty()) { out.push_back(csv_safe(given[k])); continue; }
+    const State& s = states[k];
+    auto g = s.scalars.find("gradient");
+    std::ostringstream o;
+    if (g != s.scalars.end()) o << "i = " << g->second;
+    else if (s.erosion.empty()) o << "not eroded (" << basename_no_ext(inputs[k]) << ")";
+    else o << basename_no_ext(inputs[k]);
+    out.push_back(csv_safe(o.str()));
+  }
+  return out;
+}
+
+std::vector<State> read_all(const std::vector<std::string>& inputs) {
+  std::vector<State> v;
+  v.reserve(inputs.size());
+  for (const auto& in : inputs) v.push_back(read_state(in));
+  return v;
+}
+
+std::string curve_file(const std::string& stem, size_t k) { return stem + "_curve" + std::to_string(k + 1) + ".csv"; }
+
+std::string cumulative_csv(const CumulativeCurve& c, const char* xname, double to_mm) {
+  std::ostringstream o;
+  o.precision(10);
+  o << xname << "_m," << xname << "_mm,fraction_finer\n";
+  for (size_t i = 0; i < c.x.size(); ++i) o << c.x[i] << "," << c.x[i] * to_mm << "," << c.fraction[i] << "\n";
+  return o.str();
+}
+
+int axis_of(const std::string& a) { return a == "x" ? 0 : a == "y" ? 1 : 2; }
+
+const Table& triaxial_table(const State& s, const std::string& path) {
+  auto it = s.tables.find("triaxial");
+  if (it == s.tables.end()) throw InputError(path + ": no /tables/triaxial (not a triaxial output)");
+  return it->second;
+}
+
+void require_plotting(const AnalyseParams& p, const std::string& out, const std::string& what) {
+  if (p.plots && out == "-") throw UsageError("analyse.what = " + what + " writes curve files beside --out: give a file, not -");
 }
 
 }  // namespace
@@ -132,6 +210,231 @@ void run_analyse(const std::vector<std::string>& inputs, const std::string& out,
                                "DEM cycles with fluid forces (-)", "detached particles (-)", true, false,
                                {{out, 1, 2, "all", "linespoints"}, {out, 1, 3, "active (>= 2 contacts)", "linespoints"},
                                 {out, 1, 4, "inactive", "linespoints"}}});
+    return;
+  }
+  if (p.what == "psd") {
+    if (inputs.size() != 1) throw UsageError("analyse.what = psd takes one --in");
+    require_plotting(p, out, p.what);
+    State s = read_state(inputs[0]);
+    const auto& P = s.particles;
+    std::vector<double> d(P.size()), m = P.mass;
+    for (size_t i = 0; i < P.size(); ++i) d[i] = 2 * P.radius[i];
+    std::vector<double> de, me;
+    for (const auto& e : s.erosion) {
+      de.push_back(e.diameter);
+      me.push_back(e.mass);
+    }
+    std::vector<double> da = d, ma = m;
+    da.insert(da.end(), de.begin(), de.end());
+    ma.insert(ma.end(), me.begin(), me.end());
+    write_text_atomic(out, cumulative_csv(cumulative_by_weight(d, m), "diameter", 1e3));
+    if (!p.plots || out == "-") return;
+    write_text_atomic(stem + "_initial.csv", cumulative_csv(cumulative_by_weight(da, ma), "diameter", 1e3));
+    PlotSpec ps{"Particle size distribution by mass (" + basename_no_ext(inputs[0]) + ")", "diameter (mm)",
+                "mass fraction finer (-)", false, false,
+                {{stem + "_initial.csv", 2, 3, "initial sample (present + eroded)", "lines"},
+                 {out, 2, 3, "present particles", "lines"}}};
+    if (!de.empty()) {
+      write_text_atomic(stem + "_eroded.csv", cumulative_csv(cumulative_by_weight(de, me), "diameter", 1e3));
+      ps.series.push_back({stem + "_eroded.csv", 2, 3, "eroded particles (" + std::to_string(de.size()) + ")", "lines"});
+    }
+    plot_png(stem + ".png", ps);
+    return;
+  }
+  if (p.what == "csd") {
+    require_plotting(p, out, p.what);
+    auto states = read_all(inputs);
+    auto labels = curve_labels(p, inputs, states);
+    std::ostringstream o;
+    o.precision(10);
+    o << "label,constrictions,Dc10_m,Dc35_m,Dc50_m,Dc90_m\n";
+    PlotSpec ps{"Constriction size distribution by number", "constriction size (mm)", "fraction finer by number (-)",
+                false, false, {}};
+    for (size_t k = 0; k < states.size(); ++k) {
+      auto it = states[k].series.find("csd");
+      if (it == states[k].series.end()) throw InputError(inputs[k] + ": no /observables/csd (not a transport output)");
+      const auto& v = it->second;
+      auto c = cumulative_by_weight(v, std::vector<double>(v.size(), 1.0));
+      o << labels[k] << "," << v.size() << "," << curve_quantile(c, 0.1) << "," << curve_quantile(c, 0.35) << ","
+        << curve_quantile(c, 0.5) << "," << curve_quantile(c, 0.9) << "\n";
+      if (p.plots && out != "-") {
+        write_text_atomic(curve_file(stem, k), cumulative_csv(c, "constriction_size", 1e3));
+        ps.series.push_back({curve_file(stem, k), 2, 3, labels[k], "lines"});
+      }
+    }
+    write_text_atomic(out, o.str());
+    if (p.plots && out != "-") plot_png(stem + ".png", ps);
+    return;
+  }
+  if (p.what == "slabs") {
+    if (inputs.size() != 1) throw UsageError("analyse.what = slabs takes one --in");
+    require_plotting(p, out, p.what);
+    State s = read_state(inputs[0]);
+    const auto slabs = slab_analysis(s, axis_of(p.axis), static_cast<int>(p.slabs));
+    std::ostringstream o;
+    o.precision(10);
+    o << "slab,from_m,to_m,centre_m,porosity,fines_mass_fraction,d10_m,d50_m,d90_m,count\n";
+    for (size_t k = 0; k < slabs.size(); ++k) {
+      const auto& r = slabs[k];
+      o << k + 1 << "," << r.from << "," << r.to << "," << 0.5 * (r.from + r.to) << "," << r.porosity << ","
+        << r.fines_mass_fraction << "," << r.d10 << "," << r.d50 << "," << r.d90 << "," << r.count << "\n";
+    }
+    write_text_atomic(out, o.str());
+    if (!p.plots || out == "-") return;
+    PlotSpec ps{"Local particle size distribution by mass in " + std::to_string(slabs.size()) + " slabs across " +
+                    p.axis + " (" + basename_no_ext(inputs[0]) + ")",
+                "diameter (mm)", "mass fraction finer (-)", false, false, {}};
+    for (size_t k = 0; k < slabs.size(); ++k) {
+      write_text_atomic(curve_file(stem, k), cumulative_csv(slabs[k].psd, "diameter", 1e3));
+      std::string name = slabs.size() == 3 ? std::string(k == 0 ? "bottom" : k == 1 ? "middle" : "top")
+                                           : "slab " + std::to_string(k + 1);
+      char extra[96];
+      std::snprintf(extra, sizeof extra, " (%s = %.3g-%.3g mm, n = %.4f)", p.axis.c_str(), slabs[k].from * 1e3,
+                    slabs[k].to * 1e3, slabs[k].porosity);
+      ps.series.push_back({curve_file(stem, k), 2, 3, name + extra, "lines"});
+    }
+    plot_png(stem + "_psd.png", ps);
+    plot_png(stem + "_porosity.png",
+             {"Porosity and fines mass fraction per slab across " + p.axis + " (" + basename_no_ext(inputs[0]) + ")",
+              "slab centre position along " + p.axis + " (m)", "(-)", false, false,
+              {{out, 4, 5, "porosity", "linespoints"}, {out, 4, 6, "fines mass fraction", "linespoints"}}});
+    return;
+  }
+  if (p.what == "force_pdf") {
+    require_plotting(p, out, p.what);
+    auto states = read_all(inputs);
+    auto labels = curve_labels(p, inputs, states);
+    std::ostringstream o;
+    o.precision(10);
+    o << "label,contacts,mean_normal_force_N,max_over_mean,share_below_mean\n";
+    PlotSpec ps{"PDF of normal contact forces normalised by their mean", "normal force / mean normal force (-)",
+                "probability density (-)", false, true, {}};
+    for (size_t k = 0; k < states.size(); ++k) {
+      auto f = normal_force_magnitudes(states[k]);
+      if (f.empty()) throw InputError(inputs[k] + ": no contact");
+      Histogram h = normalised_pdf(f, static_cast<int>(p.bins));
+      const double mean = std::accumulate(f.begin(), f.end(), 0.0) / f.size();
+      const double mx = *std::max_element(f.begin(), f.end());
+      const double below = std::count_if(f.begin(), f.end(), [&](double x) { return x < mean; }) / double(f.size());
+      o << labels[k] << "," << f.size() << "," << mean << "," << mx / mean << "," << below << "\n";
+      if (p.plots && out != "-") {
+        std::ostringstream c;
+        c.precision(10);
+        c << "f_over_mean,pdf,count\n";
+        for (size_t b = 0; b < h.centre.size(); ++b)
+          if (h.count[b] > 0) c << h.centre[b] << "," << h.density[b] << "," << h.count[b] << "\n";
+        write_text_atomic(curve_file(stem, k), c.str());
+        ps.series.push_back({curve_file(stem, k), 1, 2, labels[k] + " (" + std::to_string(f.size()) + " contacts)",
+                             "linespoints"});
+      }
+    }
+    write_text_atomic(out, o.str());
+    if (p.plots && out != "-") plot_png(stem + ".png", ps);
+    return;
+  }
+  if (p.what == "coordination") {
+    require_plotting(p, out, p.what);
+    auto states = read_all(inputs);
+    auto labels = curve_labels(p, inputs, states);
+    std::ostringstream o;
+    o.precision(10);
+    o << "label,particles,contacts,N0,N1,Zm,rattler_fines_mass_share,rattler_number_share,porosity\n";
+    PlotSpec ps{"Contact number distribution (fines and coarse particles)", "number of contacts of a particle (-)",
+                "share of the fraction's particles (-)", false, false, {}};
+    for (size_t k = 0; k < states.size(); ++k) {
+      auto r = coordination_report(states[k]);
+      o << labels[k] << "," << r.particles << "," << r.contacts << "," << r.n0 << "," << r.n1 << "," << r.zm << ","
+        << r.rattler_fines_mass_share << "," << r.rattler_number_share << "," << states[k].compute_porosity() << "\n";
+      if (p.plots && out != "-") {
+        const double nf = std::accumulate(r.histogram_fine.begin(), r.histogram_fine.end(), 0.0);
+        const double nc = std::accumulate(r.histogram_coarse.begin(), r.histogram_coarse.end(), 0.0);
+        std::ostringstream c;
+        c.precision(10);
+        c << "contacts,fines_share,coarse_share,fines_count,coarse_count\n";
+        for (size_t z = 0; z < r.histogram_fine.size(); ++z)
+          c << z << "," << (nf > 0 ? r.histogram_fine[z] / nf : 0.0) << ","
+            << (nc > 0 ? r.histogram_coarse[z] / nc : 0.0) << "," << r.histogram_fine[z] << "," << r.histogram_coarse[z]
+            << "\n";
+        write_text_atomic(curve_file(stem, k), c.str());
+        char t[128];
+        std::snprintf(t, sizeof t, " (Zm = %.2f, rattlers %.0f %% of fines mass)", r.zm, 100 * r.rattler_fines_mass_share);
+        ps.series.push_back({curve_file(stem, k), 1, 2, labels[k] + ": fines" + t, "linespoints"});
+        ps.series.push_back({curve_file(stem, k), 1, 3, labels[k] + ": coarse", "linespoints"});
+      }
+    }
+    write_text_atomic(out, o.str());
+    if (p.plots && out != "-") plot_png(stem + ".png", ps);
+    return;
+  }
+  if (p.what == "triaxial_curves" || p.what == "strength_vs_erosion") {
+    require_plotting(p, out, p.what);
+    auto states = read_all(inputs);
+    auto labels = curve_labels(p, inputs, states);
+    struct Row {
+      std::string label;
+      double mea, me, phi, ncs, qp, n0, phi_cs;
+      size_t k;
+    };
+    std::vector<Row> rows;
+    for (size_t k = 0; k < states.size(); ++k) {
+      const State& s = states[k];
+      triaxial_table(s, inputs[k]);
+      auto need = [&](const char* key) {
+        auto it = s.scalars.find(key);
+        if (it == s.scalars.end()) throw InputError(inputs[k] + ": no /observables/" + std::string(key));
+        return it->second;
+      };
+      rows.push_back({labels[k], eroded_ratio(s, true), eroded_ratio(s, false), need("triaxial_peak_friction_angle"),
+                      need("triaxial_critical_porosity"), need("triaxial_large_strain_stress_ratio"),
+                      need("triaxial_initial_porosity"), need("triaxial_large_strain_friction_angle"), k});
+    }
+    if (p.what == "strength_vs_erosion")
+      std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.mea < b.mea; });
+    std::ostringstream o;
+    o.precision(10);
+    o << "label,Mea_over_M0,Me_over_M0,peak_friction_angle_deg,critical_porosity,large_strain_q_over_p,"
+         "large_strain_friction_angle_deg,initial_porosity\n";
+    for (const auto& r : rows)
+      o << r.label << "," << r.mea << "," << r.me << "," << r.phi << "," << r.ncs << "," << r.qp << "," << r.phi_cs
+        << "," << r.n0 << "\n";
+    write_text_atomic(out, o.str());
+    if (!p.plots || out == "-") return;
+    if (p.what == "strength_vs_erosion") {
+      plot_png(stem + "_friction_angle.png",
+               {"Peak friction angle against eroded active mass (paper Fig. 12)",
+                "eroded active mass / initial fines mass M_ea/M0 (-)", "peak friction angle phi_max (deg)", false, false,
+                {{out, 2, 4, "phi_max", "linespoints"}, {out, 2, 7, "large-strain friction angle", "linespoints"}}});
+      plot_png(stem + "_porosity.png",
+               {"Critical-state porosity against eroded active mass (paper Fig. 13)",
+                "eroded active mass / initial fines mass M_ea/M0 (-)", "porosity (-)", false, false,
+                {{out, 2, 5, "critical-state porosity n_cs", "linespoints"},
+                 {out, 2, 8, "porosity before shearing", "linespoints"}}});
+      return;
+    }
+    PlotSpec qp{"Drained triaxial compression: stress ratio (paper Fig. 11)", "axial strain ea (-)",
+                "stress ratio q/p (-)", false, false, {}};
+    PlotSpec ev{"Drained triaxial compression: volumetric strain (paper Fig. 11)", "axial strain ea (-)",
+                "volumetric strain ev (-, compression positive)", false, false, {}};
+    for (size_t k = 0; k < states.size(); ++k) {
+      const Table& t = triaxial_table(states[k], inputs[k]);
+      const auto col = [&](const char* name) {
+        auto it = std::find(t.columns.begin(), t.columns.end(), name);
+        if (it == t.columns.end()) throw InputError(inputs[k] + ": /tables/triaxial has no column " + name);
+        return static_cast<int>(it - t.columns.begin()) + 1;
+      };
+      write_text_atomic(curve_file(stem, k), table_csv(t));
+      char extra[80];
+      std::snprintf(extra, sizeof extra, " (phi_max = %.1f deg)", rows[k].phi);
+      qp.series.push_back({curve_file(stem, k), col("axial_strain"), col("q_over_p"), labels[k] + extra, "lines"});
+      ev.series.push_back({curve_file(stem, k), col("axial_strain"), col("volumetric_strain"), labels[k], "lines"});
+    }
+    plot_png(stem + "_stress_ratio.png", qp);
+    plot_png(stem + "_volumetric_strain.png", ev);
+    return;
+  }
+  if (p.what == "export") {
+    if (inputs.size() != 1) throw UsageError("analyse.what = export takes one --in");
+    write_text_atomic(out, vtk_legacy_text(read_state(inputs[0])));
     return;
   }
   throw ConfigError("analyse.what = " + p.what + " is not implemented");

@@ -166,7 +166,11 @@ class Writer {
     // Compact (1.8-style) groups keep small files small; readable by HDF5 >= 1.8 and h5py.
     if (!fapl.ok() || H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST) < 0)
       fail("/", "cannot set up the HDF5 file access properties");
-    file_ = Hid(H5Fcreate(tmp_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+    // No modification time on the root group either: identical States give identical files.
+    Hid fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+    if (!fcpl.ok() || H5Pset_obj_track_times(fcpl.get(), false) < 0)
+      fail("/", "cannot set up the HDF5 file creation properties");
+    file_ = Hid(H5Fcreate(tmp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
     if (!file_.ok())
       throw RuntimeFailure(target_ + ": cannot create temporary file " + tmp_path +
                            " (does the folder exist and is it writable?)");
@@ -593,6 +597,7 @@ class Reader {
     struct stat st;
     if (::stat(fname.c_str(), &st) != 0) throw InputError(fname + ": /: cannot open state file: " + std::strerror(errno));
     if (S_ISDIR(st.st_mode)) throw InputError(fname + ": /: is a directory, not a state file");
+    if (::access(fname.c_str(), R_OK) != 0) throw InputError(fname + ": /: cannot read state file: " + std::strerror(errno));
     if (H5Fis_hdf5(fname.c_str()) <= 0) throw InputError(fname + ": /: not an HDF5 file");
     file_ = Hid(H5Fopen(fname.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
     if (!file_.ok()) throw InputError(fname + ": /: cannot open HDF5 file (corrupt or truncated?)");

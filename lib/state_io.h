@@ -5,6 +5,10 @@
 // on anything missing, mis-shaped, non-finite or inconsistent. write_state_atomic writes
 // "<path>.tmp.<pid>" in the same folder, flushes, closes and fsyncs it, then renames it into
 // place; on any failure the temporary file is removed and RuntimeFailure is thrown.
+//
+// Notes: needs HDF5 >= 1.10.5 (serial C library). Not thread-safe (the serial HDF5 library is not):
+// call from one thread at a time. Both functions switch off HDF5's automatic error-stack printing
+// (H5Eset_auto2) for the process, so errors surface only as our exceptions.
 #pragma once
 #include <string>
 

@@ -35,12 +35,14 @@ struct OptionDecl {
   const char* arg;  // nullptr for flags
   const char* doc;
 };
+constexpr size_t kAutoThreadsMin = 4000;
+
 const OptionDecl kOptions[] = {
     {"--in", "FILE", "input state (HDF5)"},
     {"--out", "FILE", "output state (HDF5), written atomically; refused if it exists unless --force"},
     {"--config", "FILE", "experiment config (JSON: {\"section\": {\"key\": value}})"},
     {"--set", "KEY=VALUE", "override one parameter (repeatable); KEY is section.key or a unique key"},
-    {"--threads", "N", "worker threads (default: all cores)"},
+    {"--threads", "N", "worker threads (default: all cores from 4000 particles up, else 1)"},
     {"--quiet", nullptr, "no progress on stderr"},
     {"--force", nullptr, "overwrite an existing output"},
     {"--help", nullptr, "this text"},
@@ -195,8 +197,6 @@ int run_tool(int argc, char** argv, const ToolSpec& spec) {
     ctx.inputs = o.ins;
     ctx.quiet = o.quiet;
     Progress::global_quiet() = o.quiet;
-    ctx.threads = o.threads > 0 ? o.threads : omp_get_num_procs();
-    omp_set_num_threads(ctx.threads);
 
     std::string input_sha;
     if (spec.needs_input && spec.writes_state) {
@@ -204,6 +204,11 @@ int run_tool(int argc, char** argv, const ToolSpec& spec) {
       input_sha = file_sha256(o.in);
       schema.apply_sections(ctx.state.config, spec.inherit, o.in + " (/parameters/config)");
     }
+    // Threads: as asked; by default all cores for large samples and one below kAutoThreadsMin
+    // particles, where fork/join costs more than it saves (and is ruinous on a loaded machine).
+    const size_t n = ctx.state.particles.size();
+    ctx.threads = o.threads > 0 ? o.threads : (n >= kAutoThreadsMin ? omp_get_num_procs() : 1);
+    omp_set_num_threads(ctx.threads);
     if (!o.config.empty()) {
       std::ifstream f(o.config);
       if (!f) throw ConfigError("cannot open config file " + o.config);

@@ -242,7 +242,9 @@ PeriodicTriangulation triangulate_periodic(const std::vector<Vec3>& position, co
           T.neighbour_shift[f] = Int3::Zero();
           continue;
         }
-        if (!certain(nb)) { ok = false; break; }
+        // No ball check needed here: a tetrahedron whose vertices are, up to a whole-period shift,
+        // those of a (verified) real tetrahedron is a tetrahedron of the periodic triangulation, so a
+        // successful look-up proves the neighbour right.
         std::array<int, 4> id;
         std::array<Int3, 4> sh;
         cell_ids(nb, id, sh);

@@ -27,8 +27,9 @@ BIN  ?= $(ROOT)/bin
 EXP  ?= $(ROOT)/data/default
 OUT  ?= $(ROOT)/runs/$(notdir $(EXP))
 CONFIG := $(EXP)/config.json
-THREADS ?= 2
-RUN = --config $(CONFIG) --threads $(THREADS) --force $(if $(VERBOSE),,--quiet)
+# THREADS empty: each tool chooses (all cores for large samples, 1 for small ones).
+THREADS ?=
+RUN = --config $(CONFIG) $(if $(THREADS),--threads $(THREADS)) --force $(if $(VERBOSE),,--quiet)
 
 # Gradient schedule of the paper, configurable here or in $(EXP)/experiment.mk:
 # steps of I_STEP1 below I_BREAK1, of I_STEP2 up to I_BREAK2, of I_STEP3 above, up to I_MAX.

@@ -87,7 +87,7 @@ long rss_kb() {
 }
 
 struct Result {
-  double ns = 0, zc = 0, bytes = 0;
+  double ns = 0, zc = 0, bytes = 0, pairs = 0;
   DemTimings tm;
   int64_t k = 0;
 };
@@ -131,16 +131,16 @@ int main(int argc, char** argv) {
     const State s = prepare(n);
     const int64_t k = std::max<int64_t>(200, static_cast<int64_t>(1e7 / n));
     Result r1 = time_it(s, 1, k);
-    Result r2 = time_it(s, 2, k);
+    Result r2 = std::getenv("BENCH_ONE_THREAD") ? r1 : time_it(s, 2, k);
     std::printf("%8zu %12.1f %12.1f %8.2f %10.2f %10.0f %14ld\n", n, r1.ns, r2.ns, r1.ns / r2.ns, r1.zc,
                 r1.bytes, rss_kb());
     for (const Result* r : {&r1, &r2}) {
       const double tot = r->tm.forces + r->tm.gather + r->tm.integrate + r->tm.neighbours;
       std::printf("    %s: %lld steps; forces %.0f%%, gather+integrate %.0f%%, reduce/servo %.0f%%, "
-                  "neighbours %.0f%% (%lld rebuilds)\n",
+                  "neighbours %.0f%% (%lld rebuilds), %.2f Verlet pairs/particle\n",
                   r == &r1 ? "1 thread " : "2 threads", static_cast<long long>(r->k), 100 * r->tm.forces / tot,
                   100 * r->tm.gather / tot, 100 * r->tm.integrate / tot, 100 * r->tm.neighbours / tot,
-                  static_cast<long long>(r->tm.rebuilds));
+                  static_cast<long long>(r->tm.rebuilds), r->pairs);
     }
     std::fflush(stdout);
   }

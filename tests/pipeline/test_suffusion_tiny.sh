@@ -40,7 +40,7 @@ done
 # The eroded particles are finer than the controlling constriction size of their extraction.
 e1=$WORK/out/g0.50/x01_transport.h5
 dc=$(value "$e1" dc_controlling)
-h5dump -d /erosion/diameter -y -w 0 "$e1" | tr -s ' ,' '\n' | grep -E '^[0-9.e+-]+$' | tail -n +2 | \
+h5dump -d /erosion/diameter -y -w 0 -m %.17g "$e1" | sed -n '/DATA {/,/}/p' | sed '1d;$d' | tr -s ' ,' '\n' | grep -E '^[0-9.e+-]+$' | \
   awk -v dc="$dc" '$1 >= dc { print "eroded diameter " $1 " >= Dc " dc; bad = 1 } END { exit bad }' \
   || fail "an eroded particle is not finer than Dc"
 # make -n after a complete run has nothing to do but the dry-run notes.

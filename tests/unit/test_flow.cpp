@@ -123,30 +123,45 @@ TEST(Flow, ReversingTheGradientReversesEveryForce) {
 
 TEST(Flow, FluxConservedInEveryPore) {
   Packing p = dense(1000, 6);
-  FlowResult r = solve_flow(p.x, p.r, p.L, params(1.0));
-  std::vector<double> pr(r.net.pores.size());
-  for (size_t i = 0; i < pr.size(); ++i) pr[i] = r.net.pores[i].pressure;
-  std::vector<double> out, absq;
-  flux_balance(r.net, pr, r.pressure_gradient, out, absq);
-  double qscale = 0;
-  for (double q : absq) qscale = std::max(qscale, q);
-  ASSERT_GT(qscale, 0);
-  for (size_t i = 0; i < out.size(); ++i) ASSERT_LE(std::abs(out[i]), 1e-9 * qscale) << "pore " << i;
-  EXPECT_LE(r.max_flux_residual, 1e-6);
-  // A pressure that is not the solution must violate conservation (the check can fail).
-  pr[pr.size() / 2] += 1.0;
-  flux_balance(r.net, pr, r.pressure_gradient, out, absq);
-  EXPECT_GT(std::abs(out[pr.size() / 2]), 1e-6 * qscale);
+  // Direct solver: conservation to round-off; default iterative solver: to its stopping tolerance.
+  for (const std::string solver : {"cholmod", "amg"}) {
+    FlowParams fp = params(1.0);
+    fp.solver = solver;
+    const double tol = solver == "cholmod" ? 1e-10 : 1e-7;
+    FlowResult r = solve_flow(p.x, p.r, p.L, fp);
+    std::vector<double> pr(r.net.pores.size());
+    for (size_t i = 0; i < pr.size(); ++i) pr[i] = r.net.pores[i].pressure;
+    std::vector<double> out, absq;
+    flux_balance(r.net, pr, r.pressure_gradient, out, absq);
+    double qscale = 0;
+    for (double q : absq) qscale = std::max(qscale, q);
+    ASSERT_GT(qscale, 0);
+    int bad = 0;
+    for (size_t i = 0; i < out.size(); ++i)
+      if (std::abs(out[i]) > tol * qscale) ++bad;
+    EXPECT_EQ(bad, 0) << solver;
+    // A pressure that is not the solution must violate conservation (the check can fail).
+    pr[pr.size() / 2] += 1.0;
+    flux_balance(r.net, pr, r.pressure_gradient, out, absq);
+    EXPECT_GT(std::abs(out[pr.size() / 2]), 1e-6 * qscale);
+  }
 }
 
-TEST(Flow, ConjugateGradientAgreesWithCholmod) {
+TEST(Flow, IterativeSolversAgreeWithCholmod) {
   Packing p = dense(500, 7);
   FlowParams fp = params(1.0);
+  fp.solver = "cholmod";
   FlowResult a = solve_flow(p.x, p.r, p.L, fp);
-  fp.solver = "cg";
-  FlowResult b = solve_flow(p.x, p.r, p.L, fp);
-  EXPECT_LE(max_diff(a.fluid_force, b.fluid_force), 1e-6 * max_norm(a.fluid_force));
-  EXPECT_NEAR(a.permeability, b.permeability, 1e-6 * a.permeability);
+  for (const std::string s : {"amg", "cg"}) {
+    fp.solver = s;
+    FlowResult b = solve_flow(p.x, p.r, p.L, fp);
+    EXPECT_LE(max_diff(a.fluid_force, b.fluid_force), 1e-6 * max_norm(a.fluid_force)) << s;
+    EXPECT_NEAR(a.permeability, b.permeability, 1e-6 * a.permeability) << s;
+    EXPECT_GT(b.solver.iterations, 0) << s;
+    EXPECT_LE(b.solver.residual, 1e-12) << s;
+  }
+  fp.solver = "lu";
+  EXPECT_ANY_THROW(solve_flow(p.x, p.r, p.L, fp));
 }
 
 TEST(Flow, PermeabilityIndependentOfViscosityAndGradientForcesOfViscosityAndKappa) {

@@ -282,7 +282,13 @@ TEST(StateIo, OverwriteExisting) {
 TEST(StateIo, WriteIntoMissingDirectoryThrowsAndLeavesNothing) {
   TempDir d;
   const std::string target = d / "no/such/dir/s.h5";
-  EXPECT_THROW(write_state_atomic(examples::base_state(), target), RuntimeFailure);
+  try {
+    write_state_atomic(examples::base_state(), target);
+    ADD_FAILURE() << "expected RuntimeFailure";
+  } catch (const RuntimeFailure& e) {
+    EXPECT_NE(std::string(e.what()).find(target), std::string::npos) << e.what();
+    EXPECT_EQ(e.code, ExitCode::runtime_failure);
+  }
   EXPECT_TRUE(d.entries().empty());
 }
 
@@ -460,8 +466,11 @@ TEST(StateIo, CommittedExampleFiles) {
     expect_input_error([&] { read_state(f); }, parts);
   }
   EXPECT_GE(listed.size(), 20u);
-  for (const auto& e : fs::directory_iterator(dir + "/reject"))
-    if (e.path().extension() == ".h5") EXPECT_TRUE(listed.count(e.path().filename().string())) << e.path() << " not in MANIFEST.tsv";
+  for (const auto& e : fs::directory_iterator(dir + "/reject")) {
+    if (e.path().extension() == ".h5") {
+      EXPECT_TRUE(listed.count(e.path().filename().string())) << e.path() << " not in MANIFEST.tsv";
+    }
+  }
   // The committed set matches the generator's current cases.
   for (const auto& c : examples::reject_cases()) EXPECT_TRUE(listed.count(c.name)) << c.name << " not committed";
 }

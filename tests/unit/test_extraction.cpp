@@ -1,0 +1,195 @@
+// The extraction procedure (paper §3): detachment check, transport, erosion record, relax, and the
+// zero-gradient property the paper's lambda = 0.1 rests on.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "analysis.h"
+#include "constriction.h"
+#include "dem.h"
+#include "errors.h"
+#include "stage_compress.h"
+#include "stage_detach.h"
+#include "stage_flow.h"
+#include "stage_pack.h"
+#include "stage_relax.h"
+#include "stage_transport.h"
+
+using namespace suff;
+
+namespace {
+
+// One compressed sample for the whole file (a few hundred particles at 100 kPa).
+const State& compressed_sample() {
+  static State s = [] {
+    PackParams pp;
+    pp.count = 300;
+    pp.seed = 11;
+    pp.psd = "data/psd_default.csv";
+    DemParams dem;
+    dem.rolling_friction = 0.025;
+    State st = run_pack(pp, dem.density);
+    CompressParams cp;
+    cp.compaction_friction = 18;
+    run_compress(st, dem, ServoParams(), cp, 1);
+    return st;
+  }();
+  return s;
+}
+
+DemParams sample_dem() {
+  DemParams d;
+  d.rolling_friction = 0.025;
+  return d;
+}
+
+}  // namespace
+
+TEST(Detachment, ParticleWithoutContactIsDetachedUnderAnyFluidForce) {
+  std::vector<ParticleContactSummary> c(3);
+  std::vector<Vec3> ff = {Vec3(0, 0, -1e-30), Vec3::Zero(), Vec3(0, 0, -1e-30)};
+  c[2].contact_count = 3;
+  c[2].mean_force = 1.0;
+  c[2].force_sum = Vec3(0, 0, 1e-30);  // balanced exactly
+  auto f = detachment_check(c, ff, 0.1, 2);
+  EXPECT_EQ(f.detached[0], 1);  // no contact, tiny force
+  EXPECT_EQ(f.detached[1], 0);  // no contact, no force
+  EXPECT_EQ(f.detached[2], 0);  // balanced
+  EXPECT_EQ(f.active[0], 0);
+  EXPECT_EQ(f.active[2], 1);
+}
+
+TEST(Detachment, ThresholdIsStrictAndScalesWithMeanContactForce) {
+  std::vector<ParticleContactSummary> c(2);
+  c[0].contact_count = c[1].contact_count = 2;
+  c[0].mean_force = c[1].mean_force = 10.0;
+  c[0].force_sum = Vec3(0, 0, 1.0);   // |unbalanced| = 1 = 0.1 * 10: not detached (strict >)
+  c[1].force_sum = Vec3(0, 0, 1.01);  // just above
+  std::vector<Vec3> ff(2, Vec3::Zero());
+  auto f = detachment_check(c, ff, 0.1, 2);
+  EXPECT_EQ(f.detached[0], 0);
+  EXPECT_EQ(f.detached[1], 1);
+  // The fluid force adds to the contact forces: it can balance them.
+  ff[1] = Vec3(0, 0, -1.01);
+  f = detachment_check(c, ff, 0.1, 2);
+  EXPECT_EQ(f.detached[1], 0);
+}
+
+TEST(Transport, ControlledSizeOfKnownConstrictionSet) {
+  // 20 sizes 1..20: h = 0.35 * 19 = 6.65 -> 7 + 0.65 * (8 - 7) = 7.65 (type-7 quantile)
+  std::vector<double> v;
+  for (int k = 20; k >= 1; --k) v.push_back(k);
+  EXPECT_NEAR(percentile_by_number(v, 0.35), 7.65, 1e-12);
+  EXPECT_NEAR(percentile_by_number(v, 0.0), 1.0, 1e-12);
+  EXPECT_NEAR(percentile_by_number(v, 1.0), 20.0, 1e-12);
+}
+
+TEST(Transport, ErosionMaskNeedsDetachedAndFinerThanDc) {
+  std::vector<uint8_t> det = {1, 1, 0, 1};
+  std::vector<double> r = {0.1, 0.2, 0.05, 0.15};
+  auto m = erosion_mask(det, r, 0.3);  // diameters 0.2, 0.4, 0.1, 0.3
+  EXPECT_EQ(m, (std::vector<uint8_t>{1, 0, 0, 0}));  // 0.3 is not finer than 0.3
+}
+
+TEST(Extraction, ZeroGradientDetachesNoActiveParticleForLambdaAtLeastTenth) {
+  State s = compressed_sample();
+  FlowParams fp;
+  fp.gradient = 0;
+  run_flow(s, fp, FlowStageParams());
+  for (const auto& f : s.particles.fluid_force) ASSERT_EQ(f.squaredNorm(), 0.0);
+  DetachParams dp;
+  dp.threshold = 0.1;
+  run_detach(s, sample_dem(), ServoParams(), dp, 1);
+  int active = 0;
+  for (size_t i = 0; i < s.particles.size(); ++i) {
+    if (s.particles.active[i]) ++active;
+    EXPECT_FALSE(s.particles.active[i] && s.particles.detached[i]) << "active particle " << s.particles.id[i] << " detached";
+  }
+  EXPECT_GT(active, 200);
+  // The ratio recomputed from the stored contacts agrees with the engine's check.
+  auto q = detachment_ratio(s);
+  for (size_t i = 0; i < q.size(); ++i) {
+    if (s.particles.contact_count[i] > 0) {
+      EXPECT_EQ(q[i] > 0.1, s.particles.detached[i] != 0) << i;
+    }
+  }
+}
+
+TEST(Extraction, TransportRemovesExactlyTheQualifyingParticlesAndRecordAddsUp) {
+  State s = compressed_sample();
+  FlowParams fp;
+  fp.gradient = 2.0;
+  run_flow(s, fp, FlowStageParams());
+  DetachParams dp;
+  dp.cycles = 200;
+  run_detach(s, sample_dem(), ServoParams(), dp, 1);
+  const State before = s;
+  TransportParams tp;
+  tp.gradient_step = 3;
+  tp.repetition = 2;
+  TransportResult r = run_transport(s, tp);
+  // Expected set, computed independently from the input flags and the returned Dc.
+  size_t kept = 0;
+  double eroded_mass = 0, eroded_active = 0;
+  for (size_t i = 0; i < before.particles.size(); ++i) {
+    bool erode = before.particles.detached[i] && 2 * before.particles.radius[i] < r.controlling_size;
+    EXPECT_EQ(r.eroded[i] != 0, erode);
+    if (erode) {
+      eroded_mass += before.particles.mass[i];
+      if (before.particles.active[i]) eroded_active += before.particles.mass[i];
+      continue;
+    }
+    // The survivors are left bit for bit, in order.
+    ASSERT_LT(kept, s.particles.size());
+    EXPECT_EQ(s.particles.id[kept], before.particles.id[i]);
+    EXPECT_EQ(s.particles.position[kept], before.particles.position[i]);
+    EXPECT_EQ(s.particles.velocity[kept], before.particles.velocity[i]);
+    EXPECT_EQ(s.particles.radius[kept], before.particles.radius[i]);
+    ++kept;
+  }
+  EXPECT_EQ(kept, s.particles.size());
+  ASSERT_EQ(s.erosion.size(), before.particles.size() - kept);
+  EXPECT_GT(s.erosion.size(), 0u);
+  double rec = 0;
+  for (const auto& e : s.erosion) {
+    rec += e.mass;
+    EXPECT_EQ(e.step, 3);
+    EXPECT_EQ(e.repetition, 2);
+    EXPECT_EQ(e.gradient, 2.0);
+    EXPECT_LT(e.diameter, r.controlling_size);
+  }
+  EXPECT_DOUBLE_EQ(rec, eroded_mass);
+  EXPECT_DOUBLE_EQ(s.scalars.at("eroded_mass_step"), eroded_mass);
+  EXPECT_DOUBLE_EQ(s.scalars.at("eroded_active_mass_step"), eroded_active);
+  // No contact refers to a removed particle; the contacts among survivors are kept.
+  for (size_t c = 0; c < s.contacts.size(); ++c) {
+    ASSERT_LT(static_cast<size_t>(s.contacts.i1[c]), s.particles.size());
+    ASSERT_LT(static_cast<size_t>(s.contacts.i2[c]), s.particles.size());
+  }
+  // Relax after erosion ends in equilibrium at p0.
+  RelaxParams rp;
+  run_relax(s, sample_dem(), ServoParams(), rp, 1);
+  const double p0 = s.scalars.at("pressure_goal");
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(s.stress(a, a), p0, 0.01 * p0);
+  EXPECT_LT(s.unbalanced_force, 1e-3);
+  EXPECT_TRUE(s.particles.fluid_force.empty());
+}
+
+TEST(Extraction, RelaxFailsClearlyWithoutEnoughCycles) {
+  State s = compressed_sample();
+  // Disturb the sample: remove a quarter of the particles, then allow only 10 cycles.
+  std::vector<uint8_t> keep(s.particles.size(), 1);
+  for (size_t i = 0; i < keep.size(); i += 4) keep[i] = 0;
+  s.particles.compact(keep);
+  s.contacts.compact_after_particle_removal(keep);
+  RelaxParams rp;
+  rp.max_cycles = 10;
+  rp.check_every = 5;
+  try {
+    run_relax(s, sample_dem(), ServoParams(), rp, 1);
+    FAIL() << "relax reported success";
+  } catch (const RuntimeFailure& e) {
+    EXPECT_NE(std::string(e.what()).find("no equilibrium"), std::string::npos) << e.what();
+  }
+}
