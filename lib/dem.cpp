@@ -38,9 +38,6 @@ std::string fmt(double v) {
 struct BlockSums {
   double sigma[9];
   double stiff[3];
-  double sum_resultant;
-  double sum_contact_force;
-  double ke;
   double ext_work;
   double max_disp2;
   int64_t contacts;
@@ -172,7 +169,9 @@ class DemEngineImpl {
 
   Mat3 stress = Mat3::Zero();
   Vec3 stiffness{0, 0, 0};
-  double unbalanced = 0, ke = 0;
+  mutable double unbalanced = 0;
+  mutable bool unbalanced_valid = true;
+  std::vector<Vec3> resultant;  // per particle: contact + external force of the last step
   size_t n_contacts = 0;
   double start_energy = 0, work_in = 0;
   int64_t steps_run = 0;
@@ -213,6 +212,7 @@ class DemEngineImpl {
       inv_inertia[i] = 1.0 / sphere_inertia(P.mass[i], P.radius[i]);
     }
     disp.assign(n, Vec3::Zero());
+    resultant.assign(n, Vec3::Zero());
     wrapd.assign(n, {0, 0, 0});
     st.time_step = critical_time_step(P, prm);
     check_cell();
@@ -394,7 +394,7 @@ class DemEngineImpl {
         const double rs = R[i] + R[j];
         if (!active[c] && d2 >= rs * rs) continue;
         const double d = std::sqrt(d2);
-        const Vec3 n = l / d;
+        const Vec3 n = l * (1.0 / d);
         const double dn = rs - d;
         const double fn = normal_force(kn[c], dn);
         const double rmin = std::min(R[i], R[j]);
@@ -491,7 +491,6 @@ class DemEngineImpl {
             T += t1[c];
             const Vec3& l = branch[c];
             sig.noalias() -= f * l.transpose();  // force on 2 is -f
-            bs.sum_contact_force += f.norm();
             bs.contacts++;
             const Vec3 l2 = l.cwiseProduct(l);
             const double w = kn[c] / l2.sum();
@@ -501,22 +500,20 @@ class DemEngineImpl {
             T += t2[c];
           }
         }
-        bs.sum_resultant += F.norm();
+        resultant[p] = F;
         // leapfrog with Cundall local damping
         Vec3 a = F * inv_mass[p];
         Vec3 al = T * inv_inertia[p];
         Vec3 v = V[p], w = W[p];
         for (int q = 0; q < 3; ++q) {
-          const double sa = a[q] * v[q];
-          if (sa > 0) a[q] *= 1 - lam; else if (sa < 0) a[q] *= 1 + lam;
-          const double sw = al[q] * w[q];
-          if (sw > 0) al[q] *= 1 - lam; else if (sw < 0) al[q] *= 1 + lam;
+          const double sa = a[q] * v[q], sw = al[q] * w[q];
+          a[q] *= 1 - lam * static_cast<double>((sa > 0) - (sa < 0));
+          al[q] *= 1 - lam * static_cast<double>((sw > 0) - (sw < 0));
         }
         v += a * dt;
         w += al * dt;
         V[p] = v;
         W[p] = w;
-        bs.ke += 0.5 * P.mass[p] * v.squaredNorm() + 0.5 / inv_inertia[p] * w.squaredNorm();
         if (E) bs.ext_work += Fext.dot(v) * dt;
         const Vec3 dx = v * dt;
         disp[p] += dx;
@@ -546,9 +543,6 @@ class DemEngineImpl {
     for (const BlockSums& b : blocks) {
       for (int q = 0; q < 9; ++q) t.sigma[q] += b.sigma[q];
       for (int q = 0; q < 3; ++q) t.stiff[q] += b.stiff[q];
-      t.sum_resultant += b.sum_resultant;
-      t.sum_contact_force += b.sum_contact_force;
-      t.ke += b.ke;
       t.ext_work += b.ext_work;
       t.max_disp2 = std::max(t.max_disp2, b.max_disp2);
       t.contacts += b.contacts;
@@ -563,12 +557,7 @@ class DemEngineImpl {
     for (int q = 0; q < 9; ++q) stress.data()[q] = t.sigma[q] / V;
     for (int q = 0; q < 3; ++q) stiffness[q] = t.stiff[q] / V;
     n_contacts = static_cast<size_t>(t.contacts);
-    ke = t.ke;
-    const size_t n = P.size();
-    if (t.contacts > 0 && t.sum_contact_force > 0)
-      unbalanced = (t.sum_resultant / n) / (t.sum_contact_force / t.contacts);
-    else
-      unbalanced = 1.0;
+    unbalanced_valid = false;
     // energy input: boundary work (compression positive stress, extension positive rate) + external
     double dw = t.ext_work;
     for (int a = 0; a < 3; ++a) dw -= V * stress(a, a) * st.cell.strain_rate[a] * dt;
@@ -596,6 +585,7 @@ class DemEngineImpl {
     ++steps_run;
     // energy blow-up check
     if (steps_run % kEnergyCheckEvery == 0) {
+      const double ke = kinetic();
       if (!std::isfinite(ke))
         throw RuntimeFailure("dem: blow-up at step " + std::to_string(st.step) + ": kinetic energy is not finite");
       const double u = elastic_energy_from_geometry();
@@ -647,6 +637,21 @@ class DemEngineImpl {
     }
   }
 
+  // Unbalanced force ratio of the last step: mean over particles of |contact + external force|
+  // divided by the mean magnitude of the contact forces; 1 when there is no contact force.
+  // Summed serially in slot / pair-key order (thread- and rebuild-independent).
+  double unbalanced_force() const {
+    if (unbalanced_valid) return unbalanced;
+    double sr = 0, sc = 0;
+    int64_t nc = 0;
+    for (const Vec3& f : resultant) sr += f.norm();
+    for (size_t c = 0; c < key.size(); ++c)
+      if (active[c]) { sc += f1[c].norm(); ++nc; }
+    unbalanced = (nc > 0 && sc > 0) ? (sr / resultant.size()) / (sc / nc) : 1.0;
+    unbalanced_valid = true;
+    return unbalanced;
+  }
+
   bool goal_reached() const {
     const ServoState& sv = st.servo;
     double scale = 0;
@@ -658,7 +663,7 @@ class DemEngineImpl {
       const double g = std::abs(sv.goal[a]) > 0 ? std::abs(sv.goal[a]) : scale;
       if (!(std::abs(stress(a, a) - sv.goal[a]) <= sprm.stress_tolerance * g)) return false;
     }
-    return unbalanced < sprm.unbalanced_tolerance;
+    return unbalanced_force() < sprm.unbalanced_tolerance;
   }
 
   ParticleContactSummary summary(size_t p) const {
@@ -698,7 +703,7 @@ class DemEngineImpl {
       C.normal_force.push_back(-normal_force(kn[c], dn) * nn);
     }
     st.stress = stress;
-    st.unbalanced_force = unbalanced;
+    st.unbalanced_force = unbalanced_force();
     st.porosity = st.compute_porosity();
   }
 
@@ -772,7 +777,7 @@ void DemEngine::set_servo_params(const ServoParams& p) {
 const DemParams& DemEngine::params() const { return impl_->prm; }
 const ServoParams& DemEngine::servo_params() const { return impl_->sprm; }
 const Mat3& DemEngine::stress() const { return impl_->stress; }
-double DemEngine::unbalanced_force() const { return impl_->unbalanced; }
+double DemEngine::unbalanced_force() const { return impl_->unbalanced_force(); }
 size_t DemEngine::contact_count() const { return impl_->n_contacts; }
 double DemEngine::kinetic_energy() const { return impl_->kinetic(); }
 

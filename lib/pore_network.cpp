@@ -86,6 +86,9 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
   net.hidden_spheres = tri.hidden_spheres;
   net.margin = tri.margin;
   net.margin_retries = tri.margin_retries;
+  net.insert_seconds = tri.insert_seconds;
+  net.inserted_points = tri.inserted_points;
+  net.classify_seconds = tri.classify_seconds;
   const int nt = static_cast<int>(tri.tets.size());
   net.pores.resize(nt);
 

@@ -68,9 +68,11 @@ struct PoreNetwork {
   Vec3 edges{1, 1, 1};
   double margin = 0;         // image margin used (m)
   int margin_retries = 0;
+  int inserted_points = 0;   // real + image points in the triangulation
   int guarded_lengths = 0;   // throats whose length was raised to the floor
   int clamped_fluid_areas = 0;
   double triangulate_seconds = 0, geometry_seconds = 0;
+  double insert_seconds = 0, classify_seconds = 0;  // parts of triangulate_seconds
 };
 
 // Triangulate and compute every pore's and throat's geometry (conductance with kappa / mu).

@@ -389,7 +389,9 @@ void run_analyse(const std::vector<std::string>& inputs, const std::string& out,
                       need("triaxial_initial_porosity"), need("triaxial_large_strain_friction_angle"), k});
     }
     if (p.what == "strength_vs_erosion")
-      std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.mea < b.mea; });
+      std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) {
+        return a.mea < b.mea || (a.mea == b.mea && a.me < b.me);
+      });
     std::ostringstream o;
     o.precision(10);
     o << "label,Mea_over_M0,Me_over_M0,peak_friction_angle_deg,critical_porosity,large_strain_q_over_p,"

@@ -12,7 +12,8 @@
 //   force_pdf              PDF of normal contact forces / mean (from /contacts/normal_force), one curve each
 //   coordination           Zm (paper eq. 9), rattler share of the fines' mass, contact-number histograms
 //   triaxial_curves        q/p and ev against ea, one curve per triaxial output
-//   strength_vs_erosion    peak friction angle and critical-state porosity against M_ea/M0 (triaxial outputs)
+//   strength_vs_erosion    peak friction angle and critical-state porosity against M_ea/M0 (triaxial outputs;
+//                          rows sorted by M_ea/M0, then M_e/M0)
 //   export                 legacy VTK file (--out F.vtk) for ParaView: positions, radius, id, flags
 // Modes with several inputs write a summary CSV (one row per input) to --out and the curves to
 // <out stem>_curve<k>.csv (k = 1.. in input order); plots are <out stem>[_<name>].png. Curve labels

@@ -4,6 +4,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <csignal>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -36,6 +38,22 @@ struct OptionDecl {
   const char* doc;
 };
 constexpr size_t kAutoThreadsMin = 4000;
+
+// On SIGINT/SIGTERM the temporary output (path.tmp.<pid>, see state_io.h) is removed, so an
+// interrupted tool never leaves a partial file; the target itself is only ever renamed into place.
+char g_tmp_path[4096] = {0};
+extern "C" void on_signal(int sig) {
+  if (g_tmp_path[0]) ::unlink(g_tmp_path);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+void install_cleanup(const std::string& out) {
+  std::string tmp = out + ".tmp." + std::to_string(::getpid());
+  if (tmp.size() < sizeof g_tmp_path) std::memcpy(g_tmp_path, tmp.c_str(), tmp.size() + 1);
+  ::signal(SIGINT, on_signal);
+  ::signal(SIGTERM, on_signal);
+  ::signal(SIGHUP, on_signal);
+}
 
 const OptionDecl kOptions[] = {
     {"--in", "FILE", "input state (HDF5)"},
@@ -191,6 +209,7 @@ int run_tool(int argc, char** argv, const ToolSpec& spec) {
     if (o.out != "-" && file_exists(o.out) && !o.force)
       throw UsageError("output " + o.out + " exists; pass --force to overwrite it");
 
+    if (o.out != "-") install_cleanup(o.out);
     ToolContext ctx;
     ctx.in_path = o.in;
     ctx.out_path = o.out;

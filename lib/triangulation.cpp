@@ -8,6 +8,7 @@
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -125,41 +126,46 @@ PeriodicTriangulation triangulate_periodic(const std::vector<Vec3>& position, co
   double margin = margin_factor * 2.0 * rmax;
 
   const double margin_cap = 3.0 * L.maxCoeff() + 4.0 * rmax;
+  // The extended point set grows with the margin: a retry only inserts the new shell of images into
+  // the same triangulation.
+  std::vector<int> ext_id;
+  std::vector<Int3> ext_shift;
+  ext_id.reserve(static_cast<size_t>(n * 1.5) + 64);
+  ext_shift.reserve(ext_id.capacity());
+  RT rt;
+  double previous = -1;  // margin of the points already inserted (-1: none)
   for (int attempt = 0;; ++attempt, margin *= 1.5) {
     if (margin >= margin_cap * 1.5) break;  // the capped margin has been tried
     margin = std::min(margin, margin_cap);
-    // Extended point set.
-    std::vector<int> ext_id;
-    std::vector<Int3> ext_shift;
     std::vector<std::pair<WPoint, int>> pts;
-    ext_id.reserve(static_cast<size_t>(n * 1.5) + 64);
-    ext_shift.reserve(ext_id.capacity());
-    pts.reserve(ext_id.capacity());
+    pts.reserve(previous < 0 ? ext_id.capacity() : ext_id.size());
     std::array<int, 3> smax;
     for (int d = 0; d < 3; ++d) smax[d] = static_cast<int>(std::ceil(margin / L[d])) + 1;
+    auto in_box = [&](double y, int d, double m) { return m >= 0 && y >= -m && y < L[d] + m; };
     for (int i = 0; i < n; ++i) {
       const Vec3& x = out.position[i];
       std::array<std::vector<int>, 3> ok;
       for (int d = 0; d < 3; ++d)
-        for (int s = -smax[d]; s <= smax[d]; ++s) {
-          double y = x[d] + s * L[d];
-          if (y >= -margin && y < L[d] + margin) ok[d].push_back(s);
-        }
+        for (int s = -smax[d]; s <= smax[d]; ++s)
+          if (in_box(x[d] + s * L[d], d, margin)) ok[d].push_back(s);
       for (int sx : ok[0])
         for (int sy : ok[1])
           for (int sz : ok[2]) {
             Int3 s(sx, sy, sz);
             Vec3 y = x + s.cast<double>().cwiseProduct(L);
+            if (in_box(y[0], 0, previous) && in_box(y[1], 1, previous) && in_box(y[2], 2, previous)) continue;
             pts.emplace_back(WPoint(Point(y[0], y[1], y[2]), radius[i] * radius[i]), static_cast<int>(ext_id.size()));
             ext_id.push_back(i);
             ext_shift.push_back(s);
           }
     }
-
-    RT rt;
+    previous = margin;
+    const auto ti0 = std::chrono::steady_clock::now();
     rt.insert(pts.begin(), pts.end());
+    const auto ti1 = std::chrono::steady_clock::now();
+    out.insert_seconds += std::chrono::duration<double>(ti1 - ti0).count();
     if (rt.dimension() < 3) throw RuntimeFailure("triangulate_periodic: the triangulation is not 3-dimensional");
-    out.inserted_points = static_cast<int>(pts.size());
+    out.inserted_points = static_cast<int>(ext_id.size());
 
     out.hidden.assign(n, 1);
     for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v) {
@@ -255,6 +261,7 @@ PeriodicTriangulation triangulate_periodic(const std::vector<Vec3>& position, co
         T.neighbour_shift[f] = fs - it->second.second;
       }
     }
+    out.classify_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - ti1).count();
     if (ok) {
       out.margin = margin;
       out.margin_retries = attempt;
@@ -303,19 +310,20 @@ Vec3 random_periodic_packing(int n, double rmin, double rmax, double solid_fract
       head[k] = i;
     }
     std::fill(disp.begin(), disp.end(), Vec3::Zero());
-    int overl = 0;
+    double max_overlap = 0;
     for (int i = 0; i < n; ++i) {
       int a = std::min(nc - 1, static_cast<int>(position[i][0] / cs));
       int b = std::min(nc - 1, static_cast<int>(position[i][1] / cs));
       int c = std::min(nc - 1, static_cast<int>(position[i][2] / cs));
-      std::vector<int> seen;
+      size_t seen[27];
+      int nseen = 0;
       for (int da = -1; da <= 1; ++da)
         for (int db = -1; db <= 1; ++db)
           for (int dc = -1; dc <= 1; ++dc) {
             size_t k = cidx(a + da, b + db, c + dc);
             if (nc < 3) {
-              if (std::find(seen.begin(), seen.end(), static_cast<int>(k)) != seen.end()) continue;
-              seen.push_back(static_cast<int>(k));
+              if (std::find(seen, seen + nseen, k) != seen + nseen) continue;
+              seen[nseen++] = k;
             }
             for (int j = head[k]; j >= 0; j = next[j]) {
               if (j <= i) continue;
@@ -324,7 +332,7 @@ Vec3 random_periodic_packing(int n, double rmin, double rmax, double solid_fract
               double dist = d.norm();
               double ov = radius[i] + radius[j] - dist;
               if (ov > 0 && dist > 0) {
-                ++overl;
+                max_overlap = std::max(max_overlap, ov);
                 Vec3 m = d / dist * (0.5 * ov * 1.02);
                 disp[i] -= m;
                 disp[j] += m;
@@ -339,7 +347,7 @@ Vec3 random_periodic_packing(int n, double rmin, double rmax, double solid_fract
         if (position[i][q] >= side) position[i][q] = 0;
       }
     }
-    if (overl == 0) break;
+    if (max_overlap < 1e-3 * rmin) break;  // geometric tolerance of the relaxation
   }
   return L;
 }

@@ -46,6 +46,8 @@ struct PeriodicTriangulation {
   int inserted_points = 0;         // real + image points inserted in the last attempt
   double margin = 0;               // margin finally used (m)
   int margin_retries = 0;
+  double insert_seconds = 0;       // CGAL insertion (all attempts)
+  double classify_seconds = 0;     // real/image classification, matching and checks (all attempts)
 
   // Position of vertex k of tetrahedron t.
   Vec3 vertex(const PeriodicTet& t, int k) const {
@@ -65,7 +67,8 @@ Vec3 power_centre_of(const Vec3 x[4], const double w[4], double* power_radius2 =
 
 // Test and benchmark helper: n spheres with radii uniform in [rmin, rmax], placed at random in a
 // cubic periodic cell sized for solid fraction `solid_fraction`, then moved apart by `relax_iterations`
-// sweeps of pairwise overlap removal (a geometric relaxation, not mechanics; small overlaps remain).
+// sweeps of pairwise overlap removal (a geometric relaxation, not mechanics), stopping early once no
+// overlap exceeds 1e-3 rmin.
 // Deterministic for a given seed. Returns the cell edges.
 Vec3 random_periodic_packing(int n, double rmin, double rmax, double solid_fraction, unsigned seed,
                              int relax_iterations, std::vector<Vec3>& position, std::vector<double>& radius);

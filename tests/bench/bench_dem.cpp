@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -57,12 +58,12 @@ State prepare(size_t n) {
     return s;
   }
   const double t0 = omp_get_wtime();
-  s = random_loose_packing(n, 1.5e-4, 4.5e-4, 0.3, 2024);
+  s = random_loose_packing(n, 1.5e-4, 4.5e-4, 0.35, 2024);
   DemParams p;
   p.friction_angle = 0;
   p.rolling_friction = 0;
   ServoParams sp;
-  sp.max_strain_rate = 100;
+  sp.max_strain_rate = 1000;
   sp.unbalanced_tolerance = 1e-2;
   sp.stress_tolerance = 0.02;
   DemEngine e(s, p, sp, 2);
@@ -77,6 +78,19 @@ State prepare(size_t n) {
   return s;
 }
 
+double cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double l = -1;
+  in >> l;
+  return l;
+}
+
 long rss_kb() {
   std::ifstream in("/proc/self/status");
   std::string k;
@@ -87,7 +101,7 @@ long rss_kb() {
 }
 
 struct Result {
-  double ns = 0, zc = 0, bytes = 0, pairs = 0;
+  double ns = 0, cpu_ns = 0, zc = 0, bytes = 0, pairs = 0;
   DemTimings tm;
   int64_t k = 0;
 };
@@ -101,12 +115,16 @@ Result time_it(const State& s0, int threads, int64_t k) {
   e.run(50);  // warm up: contacts form
   const DemTimings before = e.timings();
   const double t0 = omp_get_wtime();
+  const double c0 = cpu_seconds();
   e.run(k);
   const double t = omp_get_wtime() - t0;
+  const double c = cpu_seconds() - c0;
   Result r;
   r.ns = t / (static_cast<double>(k) * s.particles.size()) * 1e9;
+  r.cpu_ns = c / (static_cast<double>(k) * s.particles.size()) * 1e9 / threads;
   r.zc = e.contacts_per_particle();
   r.k = k;
+  r.pairs = static_cast<double>(e.neighbour_pairs()) / s.particles.size();
   r.tm = e.timings();
   r.tm.forces -= before.forces;
   r.tm.gather -= before.gather;
@@ -142,6 +160,8 @@ int main(int argc, char** argv) {
                   100 * r->tm.gather / tot, 100 * r->tm.integrate / tot, 100 * r->tm.neighbours / tot,
                   static_cast<long long>(r->tm.rebuilds), r->pairs);
     }
+    std::printf("    CPU time per particle-step and thread: 1t %.1f ns, 2t %.1f ns; load average %.2f on %d cores\n",
+                r1.cpu_ns, r2.cpu_ns, load_average(), omp_get_num_procs());
     std::fflush(stdout);
   }
   return 0;

@@ -2,8 +2,12 @@
 //
 // Usage: bench_flow [N ...]            random relaxed packings of N spheres (default 5000 50000)
 //        bench_flow --file state.bin   a raw little-endian float64 file: Lx Ly Lz, then x y z r per sphere
-// Options: --solver cholmod|cg, --repeat k (best of k), --seed s, --no-constrictions.
+// Options: --solver amg|cholmod|cg, --repeat k (best of k), --seed s, --margin f, --min-length f,
+//          --constrictions (also compute throat constriction radii), --save prefix (write each generated
+//          packing as prefix<N>.bin in the --file format).
 // One core: run with OMP_NUM_THREADS=1 (the geometry loops are OpenMP-parallel).
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -21,6 +25,12 @@
 using namespace suff;
 
 namespace {
+
+double cpu_seconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 long peak_rss_kb() {
   std::ifstream f("/proc/self/status");
@@ -54,11 +64,14 @@ bool read_raw(const std::string& path, std::vector<Vec3>& x, std::vector<double>
 void run(const std::string& label, const std::vector<Vec3>& x, const std::vector<double>& r, const Vec3& L,
          const FlowParams& fp, int repeat) {
   FlowResult best;
-  double best_total = 1e300;
+  double best_total = 1e300, best_cpu = 0;
   for (int k = 0; k < repeat; ++k) {
+    double c0 = cpu_seconds();
     FlowResult res = solve_flow(x, r, L, fp);
+    double cpu = cpu_seconds() - c0;
     if (res.timings.total() < best_total) {
       best_total = res.timings.total();
+      best_cpu = cpu;
       best = std::move(res);
     }
   }
@@ -85,7 +98,12 @@ void run(const std::string& label, const std::vector<Vec3>& x, const std::vector
               "  total %.4f  (best of %d, solver %s)\n",
               t.triangulate, t.geometry, t.assemble, t.factorise, t.solve, t.forces, t.total(), repeat,
               fp.solver.c_str());
-  std::printf("  per sphere: %.2f us;  peak RSS %.1f MB\n", 1e6 * t.total() / x.size(), peak_rss_kb() / 1024.0);
+  std::printf("  per sphere: %.2f us;  process CPU time of that solve %.4f s;  peak RSS %.1f MB\n",
+              1e6 * t.total() / x.size(), best_cpu, peak_rss_kb() / 1024.0);
+  std::printf("  triangulate = CGAL insertion %.4f + classification/matching/check %.4f (%d points inserted)\n",
+              best.net.insert_seconds, best.net.classify_seconds, best.net.inserted_points);
+  std::printf("  solver: %d iterations, %d levels, relative residual %.2e\n", best.solver.iterations, best.solver.levels,
+              best.solver.residual);
   std::printf("  porosity %.4f, mean d %.4g m: k = %.4g m^2, Kozeny-Carman %.4g m^2, ratio %.3f\n", n, d,
               best.permeability, kc, best.permeability / kc);
   std::printf("  total force error %.2e (relative), max flux residual %.2e, guarded lengths %d, clamped areas %d\n",
@@ -98,7 +116,7 @@ void run(const std::string& label, const std::vector<Vec3>& x, const std::vector
 
 int main(int argc, char** argv) {
   std::vector<int> sizes;
-  std::string file;
+  std::string file, save;
   FlowParams fp;
   fp.gradient = 1.0;
   int repeat = 3;
@@ -111,7 +129,8 @@ int main(int argc, char** argv) {
     else if (s == "--seed" && a + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++a]));
     else if (s == "--margin" && a + 1 < argc) fp.image_margin = std::atof(argv[++a]);
     else if (s == "--min-length" && a + 1 < argc) fp.min_throat_length = std::atof(argv[++a]);
-    else if (s == "--no-constrictions") fp.constrictions = false;
+    else if (s == "--constrictions") fp.constrictions = true;
+    else if (s == "--save" && a + 1 < argc) save = argv[++a];
     else if (!s.empty() && std::isdigit(static_cast<unsigned char>(s[0]))) sizes.push_back(std::atoi(s.c_str()));
     else {
       std::fprintf(stderr, "usage: bench_flow [N ...] [--file raw.bin] [--solver cholmod|cg] [--repeat k]\n");
@@ -139,6 +158,14 @@ int main(int argc, char** argv) {
       Vec3 L = random_periodic_packing(n, 0.5e-3, 1.5e-3, 0.6, seed, 400, x, r);
       double tg = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::printf("packing of %d spheres generated in %.2f s (not timed below)\n", n, tg);
+      if (!save.empty()) {
+        std::ofstream o(save + std::to_string(n) + ".bin", std::ios::binary);
+        o.write(reinterpret_cast<const char*>(L.data()), 3 * sizeof(double));
+        for (int i = 0; i < n; ++i) {
+          double rec[4] = {x[i][0], x[i][1], x[i][2], r[i]};
+          o.write(reinterpret_cast<const char*>(rec), sizeof rec);
+        }
+      }
       run("random N=" + std::to_string(n), x, r, L, fp, n > 20000 ? 1 : repeat);
     }
   } catch (const std::exception& e) {

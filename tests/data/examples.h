@@ -118,8 +118,14 @@ class H5File {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     id_ = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     if (id_ < 0) throw std::runtime_error("cannot open " + path);
+    dcpl_ = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_obj_track_times(dcpl_, false);  // reproducible bytes
   }
-  ~H5File() { H5Fclose(id_); }
+  ~H5File() {
+    H5Pclose(dcpl_);
+    H5Fclose(id_);
+  }
+  hid_t dcpl() const { return dcpl_; }
   H5File(const H5File&) = delete;
   H5File& operator=(const H5File&) = delete;
   hid_t id() const { return id_; }
@@ -132,7 +138,7 @@ class H5File {
   void replace(const std::string& path, const std::vector<hsize_t>& dims, const std::vector<T>& data) {
     if (H5Lexists(id_, path.c_str(), H5P_DEFAULT) > 0) remove(path);
     hid_t space = dims.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
-    hid_t ds = H5Dcreate2(id_, path.c_str(), type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t ds = H5Dcreate2(id_, path.c_str(), type<T>(), space, H5P_DEFAULT, dcpl_, H5P_DEFAULT);
     if (ds < 0) throw std::runtime_error("cannot create " + path);
     if (!data.empty()) H5Dwrite(ds, type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
     H5Dclose(ds);
@@ -172,7 +178,7 @@ class H5File {
     hid_t t = H5Tcopy(H5T_C_S1);
     H5Tset_size(t, H5T_VARIABLE);
     hid_t space = H5Screate(H5S_SCALAR);
-    hid_t ds = H5Dcreate2(id_, path.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t ds = H5Dcreate2(id_, path.c_str(), t, space, H5P_DEFAULT, dcpl_, H5P_DEFAULT);
     const char* p = text.c_str();
     H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, &p);
     H5Dclose(ds);
@@ -185,7 +191,7 @@ class H5File {
     hid_t t = H5Tcopy(H5T_C_S1);
     H5Tset_size(t, text.size() + 1);
     hid_t space = H5Screate(H5S_SCALAR);
-    hid_t ds = H5Dcreate2(id_, path.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t ds = H5Dcreate2(id_, path.c_str(), t, space, H5P_DEFAULT, dcpl_, H5P_DEFAULT);
     H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.c_str());
     H5Dclose(ds);
     H5Sclose(space);
@@ -193,7 +199,7 @@ class H5File {
   }
 
  private:
-  hid_t id_ = -1;
+  hid_t id_ = -1, dcpl_ = -1;
   template <class T>
   static hid_t type() {
     if constexpr (std::is_same_v<T, double>) return H5T_NATIVE_DOUBLE;
@@ -328,7 +334,7 @@ inline std::vector<RejectCase> reject_cases() {
          H5Tset_size(t, H5T_VARIABLE);
          hsize_t n = 1;
          hid_t sp = H5Screate_simple(1, &n, nullptr);
-         hid_t ds = H5Dcreate2(h.id(), "/provenance/date", t, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+         hid_t ds = H5Dcreate2(h.id(), "/provenance/date", t, sp, H5P_DEFAULT, h.dcpl(), H5P_DEFAULT);
          const char* p = "2026-12-14";
          H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, &p);
          H5Dclose(ds);

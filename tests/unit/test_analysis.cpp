@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "analysis.h"
+#include "errors.h"
 #include "export_vtk.h"
 
 using namespace suff;
@@ -173,7 +174,9 @@ TEST(Export, LegacyVtkLayout) {
   for (const char* name : {"radius", "id", "fine", "detached", "active", "contacts"}) {
     size_t k = find(std::string("SCALARS ") + name + " ");
     EXPECT_EQ(lines[k + 1], "LOOKUP_TABLE default");
-    EXPECT_NE(lines[k + 5].find_first_not_of("0123456789.e-+"), std::string::npos) << name;  // next keyword
+    for (size_t j = k + 2; j < k + 6; ++j)
+      EXPECT_EQ(lines[j].find_first_not_of("0123456789.e-+"), std::string::npos) << name << ": " << lines[j];
+    EXPECT_NE(lines[k + 6].find_first_not_of("0123456789.e-+"), std::string::npos) << name;  // next keyword
   }
   EXPECT_EQ(lines[find("SCALARS id ") + 2], "100");
   EXPECT_EQ(lines[find("SCALARS detached ") + 3], "1");

@@ -1,0 +1,67 @@
+# The triaxial branch (paper §5, Figures 11-13): one drained triaxial compression per input state,
+# then the curves (q/p and ev against ea) and the strength against the eroded active mass.
+#
+#   make -f pipelines/triaxial.mk STATES="runs/default/compress.h5 runs/default/g*/final.h5" \
+#        [OUT=runs/default/triaxial] [EXP=data/default] [LABELS="NE i=0.5 ..."] [-j2] [target]
+#   make -f pipelines/triaxial.mk SUFFUSION_OUT=runs/default      # the same, states found there
+#
+# STATES may hold shell wildcards (expanded here). Each state gives $(OUT)/<name>/triaxial.h5 (+ .csv
+# beside it), <name> = the folder of a .../final.h5 (g1.20), else the file name without .h5. The
+# runs are independent, so make -j runs them in parallel (set THREADS per run accordingly).
+# Targets: triaxial (default: every run and the figures), runs, figures, print-states.
+# Outputs: $(OUT)/curves.csv + curves_stress_ratio.png, curves_volumetric_strain.png (Fig. 11),
+#   $(OUT)/strength.csv + strength_friction_angle.png (Fig. 12), strength_porosity.png (Fig. 13).
+# Consumes the outputs of pipelines/suffusion.mk and nothing else of it.
+SHELL := bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DELETE_ON_ERROR:
+.SECONDARY:
+.SUFFIXES:
+
+PIPE_DIR := $(dir $(lastword $(MAKEFILE_LIST)))
+ROOT := $(abspath $(PIPE_DIR)/..)
+BIN  ?= $(ROOT)/bin
+EXP  ?= $(ROOT)/data/default
+CONFIG ?= $(EXP)/config.json
+SUFFUSION_OUT ?= $(ROOT)/runs/$(notdir $(EXP))
+STATES ?= $(SUFFUSION_OUT)/compress.h5 $(sort $(wildcard $(SUFFUSION_OUT)/g*/final.h5))
+OUT ?= $(SUFFUSION_OUT)/triaxial
+THREADS ?= 1
+# Extra tool options, e.g. TRIAXIAL_SET="--set triaxial.max_axial_strain=0.1"
+TRIAXIAL_SET ?=
+LABELS ?=
+RUN = $(if $(wildcard $(CONFIG)),--config $(CONFIG)) --threads $(THREADS) --force $(if $(VERBOSE),,--quiet)
+
+STATE_FILES := $(foreach s,$(STATES),$(or $(wildcard $(s)),$(s)))
+ifeq ($(strip $(STATE_FILES)),)
+$(error no input state: give STATES="a.h5 b.h5" or SUFFUSION_OUT=<suffusion output folder>)
+endif
+state_name = $(if $(filter final.h5,$(notdir $(1))),$(notdir $(patsubst %/,%,$(dir $(1)))),$(basename $(notdir $(1))))
+NAMES := $(foreach s,$(STATE_FILES),$(call state_name,$(s)))
+ifneq ($(words $(NAMES)),$(words $(sort $(NAMES))))
+$(error two input states have the same name ($(NAMES)); rename or split the list)
+endif
+RUNS := $(foreach n,$(NAMES),$(OUT)/$(n)/triaxial.h5)
+
+.PHONY: triaxial runs figures print-states
+triaxial: figures
+runs: $(RUNS)
+figures: $(OUT)/curves.csv $(OUT)/strength.csv
+
+print-states:
+	@$(foreach s,$(STATE_FILES),echo "$(s) -> $(OUT)/$(call state_name,$(s))/triaxial.h5";)
+
+define triaxial_rule
+$(OUT)/$(call state_name,$(1))/triaxial.h5: $(1) $(wildcard $(CONFIG)) $(BIN)/triaxial
+	@mkdir -p $$(@D)
+	$(BIN)/triaxial --in $$< --out $$@ $(RUN) $(TRIAXIAL_SET)
+endef
+$(foreach s,$(STATE_FILES),$(eval $(call triaxial_rule,$(s))))
+
+ANALYSE = $(BIN)/analyse --force --quiet $(if $(strip $(LABELS)),--set "analyse.labels=$(LABELS)") $(foreach r,$(RUNS),--in $(r))
+
+$(OUT)/curves.csv: $(RUNS) $(BIN)/analyse
+	$(ANALYSE) --out $@ --set analyse.what=triaxial_curves
+
+$(OUT)/strength.csv: $(RUNS) $(BIN)/analyse
+	$(ANALYSE) --out $@ --set analyse.what=strength_vs_erosion

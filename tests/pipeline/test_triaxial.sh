@@ -1,0 +1,43 @@
+# The triaxial tool on a tiny sample (CSV beside the output, table and scalars in the state, servo
+# holding p0, failure exit codes), then pipelines/triaxial.mk over two states with make -j2.
+source "$(dirname "$0")/lib.sh"
+cat > "$WORK/config.json" <<JSON
+{ "pack": {"count": 200, "seed": 7, "psd": "data/psd_default.csv"},
+  "dem": {"rolling_friction": 0.025},
+  "compress": {"compaction_friction": 18},
+  "triaxial": {"max_axial_strain": 0.03, "samples": 30} }
+JSON
+C="--config $WORK/config.json --threads 1 --quiet"
+"$BIN/pack" --out "$WORK/pack.h5" $C
+"$BIN/compress" --in "$WORK/pack.h5" --out "$WORK/compress.h5" $C
+"$BIN/relax" --in "$WORK/compress.h5" --out "$WORK/relax.h5" $C
+"$BIN/triaxial" --in "$WORK/compress.h5" --out "$WORK/t.h5" $C
+[ -s "$WORK/t.csv" ] || fail "no CSV beside the output"
+head -1 "$WORK/t.csv" | grep -q '^axial_strain,volumetric_strain,q_Pa,p_Pa,q_over_p,porosity,Zm,unbalanced_force' \
+  || fail "CSV header: $(head -1 "$WORK/t.csv")"
+rows=$(($(wc -l < "$WORK/t.csv") - 1))
+[ "$rows" -ge 31 ] || fail "$rows curve rows, expected >= 31"
+h5dump -A -d /tables/triaxial "$WORK/t.h5" | grep -q 'q_over_p' || fail "no /tables/triaxial with its columns"
+# final axial strain reached; lateral stresses (columns 9, 10) within 1 % of p0 = 1e5 after the first row
+awk -F, 'NR > 2 { for (c = 9; c <= 10; c++) if ($c < 0.99e5 || $c > 1.01e5) { print "row " NR " col " c ": " $c; bad = 1 } }
+  END { if ($1 < 0.03 - 1e-9) { print "final ea " $1; bad = 1 }; exit bad }' "$WORK/t.csv" || fail "servo or strain"
+phi=$(value "$WORK/t.h5" triaxial_peak_friction_angle)
+M=$(value "$WORK/t.h5" triaxial_peak_stress_ratio)
+awk -v phi="$phi" -v m="$M" 'BEGIN { e = atan2(3*m/(6+m), sqrt(1-(3*m/(6+m))^2)) * 45 / atan2(1, 1);
+  exit !(phi > 5 && phi < 60 && (phi - e)^2 < 1e-16) }' || fail "peak friction angle $phi for M = $M"
+for k in triaxial_large_strain_stress_ratio triaxial_critical_porosity triaxial_inertial_number_max; do value "$WORK/t.h5" $k > /dev/null; done
+# failures: a state without p0 (exit 3), a bad axis (exit 2), an existing output (exit 2)
+expect_exit 3 "pressure_goal" -- "$BIN/triaxial" --in "$WORK/pack.h5" --out "$WORK/x.h5" $C
+expect_exit 2 "triaxial.axis" -- "$BIN/triaxial" --in "$WORK/compress.h5" --out "$WORK/x.h5" $C --set triaxial.axis=w
+expect_exit 2 "exists" -- "$BIN/triaxial" --in "$WORK/compress.h5" --out "$WORK/t.h5" $C
+
+# the pipeline: two states, in parallel, then the figures
+M="make --no-print-directory -f pipelines/triaxial.mk STATES=$WORK/compress.h5 STATES+=$WORK/relax.h5 OUT=$WORK/tx CONFIG=$WORK/config.json"
+$M -j2 triaxial
+for f in compress/triaxial.h5 relax/triaxial.h5 curves.csv strength.csv curves_stress_ratio.png \
+         curves_volumetric_strain.png strength_friction_angle.png strength_porosity.png; do
+  [ -s "$WORK/tx/$f" ] || fail "pipeline did not make $f"
+done
+[ "$(($(wc -l < "$WORK/tx/strength.csv") - 1))" = 2 ] || fail "strength.csv should have one row per state"
+if $M -n triaxial | grep -E "bin/(triaxial|analyse) "; then fail "make -n would redo a finished triaxial branch"; fi
+echo "triaxial: peak phi = $phi deg over $rows samples; pipeline ok"
