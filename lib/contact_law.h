@@ -28,14 +28,18 @@ inline ContactStiffness contact_stiffness(double r1, double r2, double young, do
 inline double normal_force(double kn, double overlap) { return kn * overlap; }
 
 // Rotate a stored tangential vector into the plane normal to n (unit): project out the normal
-// component and restore the original magnitude.
+// component and restore the original magnitude. The normal turns by a tiny angle per step, so
+// the magnitude factor sqrt(|v|^2/|p|^2) = sqrt(1 + x), x = (v.n)^2/|p|^2, is taken from its
+// series 1 + x/2 - x^2/8 when x < 1e-4 (relative error < 1e-13), exactly otherwise.
 inline Vec3 rotate_into_plane(const Vec3& v, const Vec3& n) {
-  const double m2 = v.squaredNorm();
-  if (m2 == 0) return v;
-  Vec3 p = v - v.dot(n) * n;
+  const double vn = v.dot(n);
+  if (vn == 0) return v;
+  const Vec3 p = v - vn * n;
   const double p2 = p.squaredNorm();
   if (p2 == 0) return Vec3::Zero();
-  return p * std::sqrt(m2 / p2);
+  const double x = vn * vn / p2;
+  const double f = x < 1e-4 ? 1 + x * (0.5 - 0.125 * x) : std::sqrt(1 + x);
+  return p * f;
 }
 
 // Scale v down to magnitude cap if it exceeds it (direction kept). Returns true if capped.

@@ -178,6 +178,8 @@ class DemEngineImpl {
   DemTimings tm;
   std::vector<BlockSums> blocks;
   std::vector<PairKey> scratch;
+  std::vector<double> tmax;
+  std::vector<long> targ;
 
   void check_particles() {
     const size_t n = P.size();
@@ -376,8 +378,8 @@ class DemEngineImpl {
     const double dt = st.time_step;
     const double ratio = prm.stiffness_ratio, eta = prm.rolling_friction, coh = prm.cohesion, tphi = tan_phi;
     const long np = static_cast<long>(key.size());
-    std::vector<double> tmax(nt, -1.0);
-    std::vector<long> targ(nt, -1);
+    tmax.assign(nt, -1.0);
+    targ.assign(nt, -1);
 #pragma omp parallel num_threads(nt)
     {
       double mymax = -1;
@@ -469,6 +471,8 @@ class DemEngineImpl {
     std::vector<Vec3>& X = P.position;
     std::vector<Vec3>& V = P.velocity;
     std::vector<Vec3>& W = P.angular_velocity;
+    bool need_stiffness = false;  // servo stiffness estimate, only for stress-controlled axes
+    for (int a = 0; a < 3; ++a) need_stiffness = need_stiffness || st.servo.mode[a] == ServoMode::stress;
 #pragma omp parallel for num_threads(nt) schedule(static)
     for (long b = 0; b < nblocks; ++b) {
       BlockSums bs{};
@@ -492,9 +496,11 @@ class DemEngineImpl {
             const Vec3& l = branch[c];
             sig.noalias() -= f * l.transpose();  // force on 2 is -f
             bs.contacts++;
-            const Vec3 l2 = l.cwiseProduct(l);
-            const double w = kn[c] / l2.sum();
-            for (int q = 0; q < 3; ++q) bs.stiff[q] += w * l2[q] * l2[q];
+            if (need_stiffness) {
+              const Vec3 l2 = l.cwiseProduct(l);
+              const double w = kn[c] / l2.sum();
+              for (int q = 0; q < 3; ++q) bs.stiff[q] += w * l2[q] * l2[q];
+            }
           } else {
             F -= f1[c];
             T += t2[c];

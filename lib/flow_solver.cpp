@@ -139,24 +139,42 @@ class Amg {
     if (levels_.back().P.size() == 0) coarse_level_ = 0;
   }
 
-  void vcycle(int l, const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
-    if (l == coarse_level_) {
-      x = coarse_solver_.solve(b);
-      return;
+  // One V-cycle applied to b, result in x (x = M^-1 b). Work vectors are kept per level so that the
+  // large temporaries are not reallocated at every iteration.
+  void apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+    if (bw_.size() != levels_.size() + 1) {
+      bw_.resize(levels_.size() + 1);
+      xw_.resize(levels_.size() + 1);
+      rw_.resize(levels_.size() + 1);
     }
-    const AmgLevel& L = levels_[l];
-    x.setZero(b.size());
-    gauss_seidel(L.A, L.invdiag, b, x, true);
-    Eigen::VectorXd r = b - L.A * x;
-    Eigen::VectorXd bc = L.R * r, xc;
-    vcycle(l + 1, bc, xc);
-    x += L.P * xc;
-    gauss_seidel(L.A, L.invdiag, b, x, false);
+    bw_[0] = b;
+    vcycle(0);
+    x = xw_[0];
   }
   int levels() const { return coarse_level_ + 1; }
 
  private:
+  void vcycle(int l) const {
+    if (l == coarse_level_) {
+      xw_[l] = coarse_solver_.solve(bw_[l]);
+      return;
+    }
+    const AmgLevel& L = levels_[l];
+    Eigen::VectorXd& x = xw_[l];
+    Eigen::VectorXd& r = rw_[l];
+    const Eigen::VectorXd& b = bw_[l];
+    x.setZero(b.size());
+    gauss_seidel(L.A, L.invdiag, b, x, true);
+    r.noalias() = L.A * x;
+    r = b - r;
+    bw_[l + 1].noalias() = L.R * r;
+    vcycle(l + 1);
+    x.noalias() += L.P * xw_[l + 1];
+    gauss_seidel(L.A, L.invdiag, b, x, false);
+  }
+
   std::vector<AmgLevel> levels_;
+  mutable std::vector<Eigen::VectorXd> bw_, xw_, rw_;
   Eigen::SparseMatrix<double> coarse_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_solver_;
   int coarse_level_ = 0;
@@ -171,18 +189,18 @@ int pcg(const SpMat& A, const Amg& M, const Eigen::VectorXd& b, Eigen::VectorXd&
     *rel_residual = 0;
     return 0;
   }
-  Eigen::VectorXd r = b, z, p, Ap;
-  M.vcycle(0, r, z);
+  Eigen::VectorXd r = b, z, p, Ap(b.size());
+  M.apply(r, z);
   p = z;
   double rz = r.dot(z);
   for (int k = 1; k <= maxit; ++k) {
-    Ap = A * p;
+    Ap.noalias() = A * p;
     const double alpha = rz / p.dot(Ap);
     x += alpha * p;
     r -= alpha * Ap;
     *rel_residual = r.norm() / bn;
     if (*rel_residual <= tol) return k;
-    M.vcycle(0, r, z);
+    M.apply(r, z);
     const double rz1 = r.dot(z);
     p = z + (rz1 / rz) * p;
     rz = rz1;

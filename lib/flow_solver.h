@@ -48,7 +48,7 @@ struct FlowParams {                        // section "flow"
   double min_fluid_area_fraction = 0.01;   // x facet triangle area
   std::string solver = "amg";              // amg | cholmod | cg (see below)
   double cg_tolerance = 1e-12;             // relative residual for solver = amg | cg
-  bool constrictions = false;              // also compute every throat's constriction radius
+  bool constrictions = true;               // also compute every throat's constriction radius
   void declare(ConfigSchema& schema);
 
   Vec3 pressure_gradient() const;          // Pa/m

@@ -207,6 +207,7 @@ TriaxialSummary run_triaxial(State& s, const DemParams& dem, const ServoParams& 
   const double dea = p.max_axial_strain / static_cast<double>(p.samples);
   // A generous safety bound: the strain rate is imposed, so the number of steps is known.
   const int64_t limit = 2 * expected + 1000;
+  try {
   while (true) {
     e.run(1);
     ++cycles;
@@ -238,6 +239,13 @@ TriaxialSummary run_triaxial(State& s, const DemParams& dem, const ServoParams& 
       throw RuntimeFailure("triaxial: axial strain " + std::to_string(ea) + " after " + std::to_string(cycles) +
                            " cycles, expected " + std::to_string(p.max_axial_strain) + " after about " +
                            std::to_string(expected));
+  }
+  } catch (const RuntimeFailure& err) {
+    // the engine's message names the particles and the step; add where the test was
+    char where[160];
+    std::snprintf(where, sizeof where, "triaxial: failed at axial strain %.4f (q/p = %.3f at the last sample): ",
+                  -std::log(s.cell.edges[ax] / L0), col_qp.empty() ? 0.0 : col_qp.back());
+    throw RuntimeFailure(where + std::string(err.what()));
   }
   prog.finish("");
   // leave the servo goals at p0 in the output state

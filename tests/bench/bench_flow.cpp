@@ -100,6 +100,21 @@ void run(const std::string& label, const std::vector<Vec3>& x, const std::vector
               fp.solver.c_str());
   std::printf("  per sphere: %.2f us;  process CPU time of that solve %.4f s;  peak RSS %.1f MB\n",
               1e6 * t.total() / x.size(), best_cpu, peak_rss_kb() / 1024.0);
+  {
+    // Process CPU time per phase (robust to other load on the machine), from the building blocks.
+    double c0 = cpu_seconds();
+    PeriodicTriangulation tri = triangulate_periodic(x, r, L, fp.image_margin);
+    double c1 = cpu_seconds();
+    PoreNetwork net = build_pore_network(tri, fp.network_options(), fp.permeability_factor, fp.viscosity);
+    double c2 = cpu_seconds();
+    std::vector<double> p = solve_pressure(net, fp.pressure_gradient(), fp.solver, fp.cg_tolerance);
+    double c3 = cpu_seconds();
+    std::vector<Vec3> f = fluid_forces(net, p, fp.pressure_gradient());
+    double c4 = cpu_seconds();
+    std::printf("  CPU seconds (separate run): triangulate %.4f  geometry %.4f  pressure (assemble+factorise+solve) "
+                "%.4f  forces %.4f  total %.4f\n",
+                c1 - c0, c2 - c1, c3 - c2, c4 - c3, c4 - c0);
+  }
   std::printf("  triangulate = CGAL insertion %.4f + classification/matching/check %.4f (%d points inserted)\n",
               best.net.insert_seconds, best.net.classify_seconds, best.net.inserted_points);
   std::printf("  solver: %d iterations, %d levels, relative residual %.2e\n", best.solver.iterations, best.solver.levels,

@@ -129,7 +129,7 @@ TEST(Slabs, PorosityAndLocalPsdOfAHandMadeState) {
   EXPECT_EQ(sl[2].d50, 0.0);
 }
 
-TEST(Psd, CumulativeByMassAndQuantiles) {
+TEST(PsdByMass, CumulativeCurveAndQuantiles) {
   auto c = cumulative_by_weight({3, 1, 2, 2}, {1, 1, 1, 1});
   EXPECT_EQ(c.x, (std::vector<double>{1, 2, 3}));
   EXPECT_EQ(c.fraction, (std::vector<double>{0.25, 0.75, 1.0}));
@@ -139,7 +139,7 @@ TEST(Psd, CumulativeByMassAndQuantiles) {
   EXPECT_TRUE(cumulative_by_weight({}, {}).x.empty());
 }
 
-TEST(Erosion, EroderRatiosFromTheRecord) {
+TEST(ErosionRecord, ErodedRatios) {
   State s = hand_made(2, {});
   EXPECT_EQ(eroded_ratio(s, true), 0.0);  // no M0
   s.scalars["fines_mass_initial"] = 10;

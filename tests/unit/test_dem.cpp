@@ -263,9 +263,9 @@ struct Compressed {
 const Compressed& compressed_sample() {
   static Compressed c = [] {
     Compressed r;
-    r.state = random_loose_packing(300, 2e-4, 6e-4, 0.3, 42);
+    r.state = random_loose_packing(300, 2e-4, 6e-4, 0.35, 42);
     DemParams p;
-    DemEngine e(r.state, p, fast_servo(), 2);
+    DemEngine e(r.state, p, fast_servo(), 1);
     e.set_isotropic_stress_goal(1e5);
     const double t0 = omp_get_wtime();
     r.steps = e.run_until_goal(400000, 100, &r.reached);
@@ -410,13 +410,15 @@ TEST(DemExternal, UniformForceMeanRemovedGivesNoDrift) {
   DemEngine e(s, nodamp, fast_servo(), 1);
   e.set_external_forces(&f, true);
   const State before = s;
-  e.run(200);
   double m = 0;
-  Vec3 p = Vec3::Zero();
+  Vec3 p0 = Vec3::Zero();
   for (size_t i = 0; i < s.particles.size(); ++i) {
-    p += s.particles.mass[i] * s.particles.velocity[i];
+    p0 += s.particles.mass[i] * s.particles.velocity[i];
     m += s.particles.mass[i];
   }
+  e.run(200);
+  Vec3 p = -p0;
+  for (size_t i = 0; i < s.particles.size(); ++i) p += s.particles.mass[i] * s.particles.velocity[i];
   // without mean removal the centre-of-mass velocity would grow by F t / m
   const double vcm_without = 1e-3 * s.particles.size() * 200 * s.time_step / m;
   EXPECT_LT(std::abs(p[2] / m), 1e-3 * vcm_without);
@@ -425,7 +427,7 @@ TEST(DemExternal, UniformForceMeanRemovedGivesNoDrift) {
   DemEngine e2(t, nodamp, fast_servo(), 1);
   e2.set_external_forces(&f, false);
   e2.run(200);
-  Vec3 q = Vec3::Zero();
+  Vec3 q = -p0;
   for (size_t i = 0; i < t.particles.size(); ++i) q += t.particles.mass[i] * t.particles.velocity[i];
   EXPECT_GT(q[2] / m, 0.3 * vcm_without);
 }

@@ -134,7 +134,7 @@ TEST(Triaxial, ServoHoldsLateralStressAndStrainsAreConsistent) {
   EXPECT_DOUBLE_EQ(mx, r.peak_stress_ratio);
   // the strain rate is the target inertial number with p0 and the mass d50
   EXPECT_NEAR(r.axial_strain_rate * r.d50 * std::sqrt(2650 / p0), tp.inertial_number, 1e-9);
-  EXPECT_LE(r.inertial_number_max, tp.inertial_number * (1 + 1e-9));
+  EXPECT_LE(r.inertial_number_max, tp.inertial_number * 1.02);  // p >= p0 after the start (within the servo tolerance)
   EXPECT_EQ(s.scalars.at("triaxial_axis"), 1.0);
   EXPECT_EQ(s.scalars.at("triaxial_peak_friction_angle"), r.peak_friction_angle);
 
