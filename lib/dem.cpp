@@ -161,6 +161,7 @@ class DemEngineImpl {
   std::vector<Vec3> shear, roll, f1, t1, t2, branch;
   std::vector<double> kn, kr;
   std::vector<int32_t> adj_start, adj;  // per particle: 2*pair + (particle is i2)
+  std::vector<int32_t> first_pair;      // pairs of particle p as i1: [first_pair[p], first_pair[p+1])
   Vec3 edges_at_rebuild{1, 1, 1};
   double max_disp = 0;
 
@@ -324,6 +325,9 @@ class DemEngineImpl {
       kr[c] = k.kr;
     }
     const size_t n = P.size();
+    first_pair.assign(n + 1, 0);
+    for (size_t c = 0; c < np; ++c) first_pair[key[c].i1 + 1]++;
+    for (size_t i = 0; i < n; ++i) first_pair[i + 1] += first_pair[i];
     adj_start.assign(n + 1, 0);
     for (size_t c = 0; c < np; ++c) { adj_start[key[c].i1 + 1]++; adj_start[key[c].i2 + 1]++; }
     for (size_t i = 0; i < n; ++i) adj_start[i + 1] += adj_start[i];
@@ -367,25 +371,43 @@ class DemEngineImpl {
   }
 
   // ------------------------------------------------------------ one step
-  void compute_forces() {
+  // One step of forces, gather and integration, fused for cache locality. Pairs are sorted by
+  // i1, so once the pairs of a block of particles are computed, every pair touching a particle of
+  // that block is known (a pair (q, p) has q < p) and the block can be gathered and integrated
+  // while its data is still in cache; later pairs never read those particles. With several
+  // threads, each owns a contiguous range of blocks; the pairs that reach into a later range are
+  // computed first (phase 0, before a barrier) so no thread reads a particle another has moved.
+  // Sums are per particle in pair-key order, so results do not depend on the thread count.
+  void step_fused() {
     const double t0 = omp_get_wtime();
-    const std::vector<Vec3>& X = P.position;
-    const std::vector<Vec3>& V = P.velocity;
-    const std::vector<Vec3>& W = P.angular_velocity;
+    const size_t n = P.size();
+    std::vector<Vec3>& X = P.position;
+    std::vector<Vec3>& V = P.velocity;
+    std::vector<Vec3>& W = P.angular_velocity;
     const std::vector<double>& R = P.radius;
     const Vec3 L = st.cell.edges;
     const Vec3 er = st.cell.strain_rate;
     const double dt = st.time_step;
     const double ratio = prm.stiffness_ratio, eta = prm.rolling_friction, coh = prm.cohesion, tphi = tan_phi;
-    const long np = static_cast<long>(key.size());
+    const long nblocks = static_cast<long>((n + kBlock - 1) / kBlock);
+    blocks.assign(nblocks, BlockSums{});
     tmax.assign(nt, -1.0);
     targ.assign(nt, -1);
-#pragma omp parallel num_threads(nt)
-    {
-      double mymax = -1;
-      long myarg = -1;
-#pragma omp for schedule(static)
-      for (long c = 0; c < np; ++c) {
+    const Vec3 scale = Vec3::Ones() + er * dt;
+    const Vec3 Lnew = st.cell.edges.cwiseProduct(scale);
+    const double lam = prm.local_damping;
+    const std::vector<Vec3>* E = ext;
+    Vec3 ext_mean_acc = Vec3::Zero();
+    if (E && ext_remove_mean) {
+      Vec3 fsum = Vec3::Zero();
+      double msum = 0;
+      for (size_t i = 0; i < n; ++i) { fsum += (*E)[i]; msum += P.mass[i]; }
+      ext_mean_acc = fsum / msum;
+    }
+    bool need_stiffness = false;  // servo stiffness estimate, only for stress-controlled axes
+    for (int a = 0; a < 3; ++a) need_stiffness = need_stiffness || st.servo.mode[a] == ServoMode::stress;
+
+    auto force = [&](long c, double& mymax, long& myarg) __attribute__((always_inline)) {
         const PairKey k = key[c];
         const int32_t i = k.i1, j = k.i2;
         Vec3 l = X[j] - X[i];
@@ -394,7 +416,7 @@ class DemEngineImpl {
         l[2] += k.s[2] * L[2];
         const double d2 = l.squaredNorm();
         const double rs = R[i] + R[j];
-        if (!active[c] && d2 >= rs * rs) continue;
+        if (!active[c] && d2 >= rs * rs) return;
         const double d = std::sqrt(d2);
         const Vec3 n = l * (1.0 / d);
         const double dn = rs - d;
@@ -405,7 +427,7 @@ class DemEngineImpl {
           active[c] = 0;
           shear[c].setZero();
           roll[c].setZero();
-          continue;
+          return;
         }
         if (!active[c]) {
           active[c] = 1;
@@ -429,52 +451,9 @@ class DemEngineImpl {
         branch[c] = l;
         const double ratio_ov = dn / rmin;
         if (ratio_ov > mymax || !(ratio_ov == ratio_ov)) { mymax = ratio_ov == ratio_ov ? ratio_ov : kInf; myarg = c; }
-      }
-      tmax[omp_get_thread_num()] = mymax;
-      targ[omp_get_thread_num()] = myarg;
-    }
-    double worst = -1;
-    long warg = -1;
-    for (int t = 0; t < nt; ++t)
-      if (targ[t] >= 0 && (tmax[t] > worst || (tmax[t] == worst && targ[t] < warg))) { worst = tmax[t]; warg = targ[t]; }
-    tm.forces += omp_get_wtime() - t0;
-    if (warg >= 0 && !(worst <= prm.max_overlap_ratio)) {
-      const PairKey& k = key[warg];
-      throw RuntimeFailure("dem: blow-up at step " + std::to_string(st.step) + ": overlap ratio dn/min(R) = " +
-                           fmt(worst) + " exceeds dem.max_overlap_ratio = " + fmt(prm.max_overlap_ratio) +
-                           " between particles id " + std::to_string(P.id[k.i1]) + " and id " +
-                           std::to_string(P.id[k.i2]) + " (time step " + fmt(st.time_step) +
-                           " s; reduce dem.timestep_safety or check the input packing)");
-    }
-  }
+    };
 
-  // Gather forces per particle in pair-key order, integrate (leapfrog + local damping), move
-  // affinely, wrap; reduce observables over fixed blocks.
-  void gather_and_integrate() {
-    const double t0 = omp_get_wtime();
-    const size_t n = P.size();
-    const long nblocks = static_cast<long>((n + kBlock - 1) / kBlock);
-    blocks.assign(nblocks, BlockSums{});
-    const Vec3 er = st.cell.strain_rate;
-    const double dt = st.time_step;
-    const Vec3 scale = Vec3::Ones() + er * dt;
-    const Vec3 Lnew = st.cell.edges.cwiseProduct(scale);
-    const double lam = prm.local_damping;
-    const std::vector<Vec3>* E = ext;
-    Vec3 ext_mean_acc = Vec3::Zero();
-    if (E && ext_remove_mean) {
-      Vec3 fsum = Vec3::Zero();
-      double msum = 0;
-      for (size_t i = 0; i < n; ++i) { fsum += (*E)[i]; msum += P.mass[i]; }
-      ext_mean_acc = fsum / msum;
-    }
-    std::vector<Vec3>& X = P.position;
-    std::vector<Vec3>& V = P.velocity;
-    std::vector<Vec3>& W = P.angular_velocity;
-    bool need_stiffness = false;  // servo stiffness estimate, only for stress-controlled axes
-    for (int a = 0; a < 3; ++a) need_stiffness = need_stiffness || st.servo.mode[a] == ServoMode::stress;
-#pragma omp parallel for num_threads(nt) schedule(static)
-    for (long b = 0; b < nblocks; ++b) {
+    auto gather_block = [&](long b) __attribute__((always_inline)) {
       BlockSums bs{};
       bs.bad_slot = -1;
       Mat3 sig = Mat3::Zero();
@@ -538,8 +517,45 @@ class DemEngineImpl {
       }
       for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
       blocks[b] = bs;
+    };
+
+#pragma omp parallel num_threads(nt)
+    {
+      const int t = omp_get_thread_num();
+      const int T = omp_get_num_threads();
+      const long b0 = nblocks * t / T, b1 = nblocks * (t + 1) / T;
+      const int32_t p0 = static_cast<int32_t>(std::min<size_t>(n, b0 * kBlock));
+      const int32_t p1 = static_cast<int32_t>(std::min<size_t>(n, b1 * kBlock));
+      double mymax = -1;
+      long myarg = -1;
+      if (T > 1) {
+        for (int32_t p = p0; p < p1; ++p)
+          for (int32_t c = first_pair[p + 1] - 1; c >= first_pair[p] && key[c].i2 >= p1; --c) force(c, mymax, myarg);
+#pragma omp barrier
+      }
+      for (long b = b0; b < b1; ++b) {
+        const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
+        const int32_t c1 = first_pair[q1];
+        for (int32_t c = first_pair[q0]; c < c1; ++c)
+          if (key[c].i2 < p1) force(c, mymax, myarg);
+        gather_block(b);
+      }
+      tmax[t] = mymax;
+      targ[t] = myarg;
     }
-    tm.gather += omp_get_wtime() - t0;
+    double worst = -1;
+    long warg = -1;
+    for (int t = 0; t < nt; ++t)
+      if (targ[t] >= 0 && (tmax[t] > worst || (tmax[t] == worst && targ[t] < warg))) { worst = tmax[t]; warg = targ[t]; }
+    tm.forces += omp_get_wtime() - t0;
+    if (warg >= 0 && !(worst <= prm.max_overlap_ratio)) {
+      const PairKey& k = key[warg];
+      throw RuntimeFailure("dem: blow-up at step " + std::to_string(st.step) + ": overlap ratio dn/min(R) = " +
+                           fmt(worst) + " exceeds dem.max_overlap_ratio = " + fmt(prm.max_overlap_ratio) +
+                           " between particles id " + std::to_string(P.id[k.i1]) + " and id " +
+                           std::to_string(P.id[k.i2]) + " (time step " + fmt(st.time_step) +
+                           " s; reduce dem.timestep_safety or check the input packing)");
+    }
   }
 
   void finish_step() {
@@ -637,8 +653,7 @@ class DemEngineImpl {
 
   void run(int64_t steps) {
     for (int64_t s = 0; s < steps; ++s) {
-      compute_forces();
-      gather_and_integrate();
+      step_fused();
       finish_step();
     }
   }
@@ -716,7 +731,7 @@ class DemEngineImpl {
   size_t memory() const {
     auto cap = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
     return cap(inv_mass) + cap(inv_inertia) + cap(disp) + cap(wrapd) + cap(key) + cap(active) + cap(shear) +
-           cap(roll) + cap(f1) + cap(t1) + cap(t2) + cap(branch) + cap(kn) + cap(kr) + cap(adj_start) +
+           cap(roll) + cap(f1) + cap(t1) + cap(t2) + cap(branch) + cap(kn) + cap(kr) + cap(adj_start) + cap(first_pair) +
            cap(adj) + cap(blocks) + cap(scratch);
   }
 };
@@ -769,6 +784,7 @@ void DemEngine::set_external_forces(const std::vector<Vec3>* forces, bool remove
 
 void DemEngine::set_params(const DemParams& p) {
   p.validate();
+  impl_->unbalanced_force();  // cache the last step's value before the per-particle arrays reset
   impl_->prm = p;
   // recompute derived constants (time step, skin, friction) and the per-pair stiffnesses
   impl_->derive();

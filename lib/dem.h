@@ -13,6 +13,19 @@
 // identical to "run n+m" in one engine, for any number of threads (force sums are gathered per
 // particle in pair-key order, global sums are taken over fixed blocks of particles).
 //
+// One step (leapfrog): forces from positions x(n) and half-step velocities v(n-1/2) and the
+// current strain rate; velocities to v(n+1/2) with Cundall damping; x(n+1) = x(n)(1 + rate dt)
+// + v dt; wrap into [0, L); L *= 1 + rate dt; then the servo computes the rate of the next step
+// from the stress of this step. stress()/unbalanced_force()/particle_contacts() describe the
+// force computation at the start of the last step.
+//
+// Servo: State::servo as loaded is obeyed. NOTE a default-constructed ServoState is "stress goal
+// 0 Pa on every axis" (the cell expands under any compression); call set_strain_rate_goal(a, 0)
+// for a fixed cell.
+//
+// Threads: OpenMP; under heavy CPU oversubscription run with OMP_WAIT_POLICY=passive (spinning
+// barriers otherwise make 2 threads much slower than 1).
+//
 // Conventions:
 //  - Contact c between slots i1 < i2; shift s: branch l = x2 + s*L - x1; normal n = l/|l|.
 //  - Force on particle 1: F1 = -Kn dn n + Fs; particle 2 gets -F1.
@@ -78,7 +91,9 @@ struct ParticleContactSummary {
   int32_t contact_count = 0;
 };
 
-// Per-phase wall-clock timing (seconds, accumulated since construction).
+// Per-phase wall-clock timing (seconds, accumulated since construction). `forces` covers the
+// fused force + gather + integration sweep, `integrate` the reductions, servo and checks after it,
+// `gather` is unused (kept for compatibility), `neighbours` the Verlet list rebuilds.
 struct DemTimings {
   double forces = 0, gather = 0, integrate = 0, neighbours = 0;
   int64_t rebuilds = 0;
@@ -127,6 +142,8 @@ class DemEngine {
   // Observables from the last force computation (start of the last step).
   const Mat3& stress() const;          // Pa, compression positive
   double mean_stress() const { return stress().trace() / 3; }
+  // Mean over ALL particles of |sum of contact + external forces| divided by the mean over active
+  // contacts of |contact force| (normal + shear); 1 when there is no contact force.
   double unbalanced_force() const;
   size_t contact_count() const;        // active contacts
   double contacts_per_particle() const { return state_.particles.size() ? 2.0 * contact_count() / state_.particles.size() : 0; }

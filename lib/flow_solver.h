@@ -12,7 +12,7 @@
 //    algebraic multigrid (aggregates of strongly coupled pores, |a_ij| >= 0.08 sqrt(a_ii a_jj);
 //    prolongation smoothed by one damped Jacobi step on the filtered operator; symmetric
 //    Gauss-Seidel smoothing; sparse LDL^T on the coarsest level), stopped at relative residual
-//    cg_tolerance. About 35-40 iterations, near-linear cost in the number of pores.
+//    cg_tolerance (36-49 iterations from 5,000 to 50,000 spheres; cost close to linear).
 //  - "cholmod": direct sparse Cholesky (cholmod_analyze picks AMD/METIS). Exact to round-off, but the
 //    fill-in of this 3-D graph makes it superlinear (2.8 GFlop at 5,000 spheres, ~100x that at 50,000;
 //    the Debian reference BLAS makes supernodal factorisation slow).
@@ -48,7 +48,7 @@ struct FlowParams {                        // section "flow"
   double min_fluid_area_fraction = 0.01;   // x facet triangle area
   std::string solver = "amg";              // amg | cholmod | cg (see below)
   double cg_tolerance = 1e-12;             // relative residual for solver = amg | cg
-  bool constrictions = true;               // also compute every throat's constriction radius
+  bool constrictions = false;              // also compute every throat's constriction radius (the flow stage turns it on with export_network)
   void declare(ConfigSchema& schema);
 
   Vec3 pressure_gradient() const;          // Pa/m
@@ -61,6 +61,8 @@ struct SolverStats {
   double residual = 0;  // final relative residual (iterative solvers)
 };
 
+// Wall-clock seconds per phase. factorise = CHOLMOD analyze + factorize, or the AMG hierarchy set-up;
+// solve = CHOLMOD triangular solves, or the (P)CG iterations.
 struct FlowTimings {
   double triangulate = 0, geometry = 0, assemble = 0, factorise = 0, solve = 0, forces = 0;
   double total() const { return triangulate + geometry + assemble + factorise + solve + forces; }

@@ -17,7 +17,9 @@
 // - hydraulic radius R_h = void volume / solid surface of the double cone (facet + both pore centres):
 //   with Omega_k the solid angle at vertex k of the sub-tetrahedron (c, v1, v2, v3) on each side,
 //   solid surface = sum R_k^2 Omega_k, solid volume = sum R_k^3 Omega_k / 3, void = |sub-tet volumes|
-//   - solid volume (at least 1e-3 of the double-cone volume);
+//   - solid volume (at least 1e-3 of the double-cone volume). When both pore centres lie on the facet
+//   plane (co-spherical vertices: double cone of zero volume) R_h = sqrt(A_f / pi) / 2, the value of a
+//   circular duct of the same fluid area, and the drag is shared in proportion to R_k^2;
 // - conductance g = kappa A_f R_h^2 / (2 mu) (m^4 / (Pa s)), flux q = g (p_i - p_j') / l (m^3/s);
 // - viscous drag share of sphere k = its solid surface R_k^2 (Omega_k^i + Omega_k^j) / total.
 #pragma once

@@ -69,7 +69,13 @@ std::string basename_no_ext(const std::string& path) {
   auto slash = path.rfind('/');
   std::string b = slash == std::string::npos ? path : path.substr(slash + 1);
   auto dot = b.rfind('.');
-  return dot == std::string::npos ? b : b.substr(0, dot);
+  b = dot == std::string::npos ? b : b.substr(0, dot);
+  // pipeline outputs are named by their folder (g1.20/final.h5, compress/triaxial.h5)
+  if ((b == "final" || b == "triaxial") && slash != std::string::npos && slash > 0) {
+    auto up = path.rfind('/', slash - 1);
+    return path.substr(up == std::string::npos ? 0 : up + 1, slash - (up == std::string::npos ? 0 : up + 1));
+  }
+  return b;
 }
 
 // Label of input k: analyse.labels if given, else the gradient of the state, else "not eroded" for a
@@ -395,22 +401,23 @@ void run_analyse(const std::vector<std::string>& inputs, const std::string& out,
     std::ostringstream o;
     o.precision(10);
     o << "label,Mea_over_M0,Me_over_M0,peak_friction_angle_deg,critical_porosity,large_strain_q_over_p,"
-         "large_strain_friction_angle_deg,initial_porosity\n";
+         "large_strain_friction_angle_deg,initial_porosity,Mea_percent,Me_percent\n";
     for (const auto& r : rows)
       o << r.label << "," << r.mea << "," << r.me << "," << r.phi << "," << r.ncs << "," << r.qp << "," << r.phi_cs
-        << "," << r.n0 << "\n";
+        << "," << r.n0 << "," << 100 * r.mea << "," << 100 * r.me << "\n";
     write_text_atomic(out, o.str());
     if (!p.plots || out == "-") return;
     if (p.what == "strength_vs_erosion") {
       plot_png(stem + "_friction_angle.png",
                {"Peak friction angle against eroded active mass (paper Fig. 12)",
-                "eroded active mass / initial fines mass M_ea/M0 (-)", "peak friction angle phi_max (deg)", false, false,
-                {{out, 2, 4, "phi_max", "linespoints"}, {out, 2, 7, "large-strain friction angle", "linespoints"}}});
+                "eroded active mass / initial fines mass M_ea/M0 (%)", "friction angle (deg)", false, false,
+                {{out, 9, 4, "peak friction angle phi_max", "points pt 7 ps 1.6"},
+                 {out, 9, 7, "large-strain friction angle (from the mean q/p of the last strains)", "points pt 5 ps 1.4"}}});
       plot_png(stem + "_porosity.png",
                {"Critical-state porosity against eroded active mass (paper Fig. 13)",
-                "eroded active mass / initial fines mass M_ea/M0 (-)", "porosity (-)", false, false,
-                {{out, 2, 5, "critical-state porosity n_cs", "linespoints"},
-                 {out, 2, 8, "porosity before shearing", "linespoints"}}});
+                "eroded active mass / initial fines mass M_ea/M0 (%)", "porosity (-)", false, false,
+                {{out, 9, 5, "critical-state porosity n_cs", "points pt 7 ps 1.6"},
+                 {out, 9, 8, "porosity before shearing", "points pt 5 ps 1.4"}}});
       return;
     }
     PlotSpec qp{"Drained triaxial compression: stress ratio (paper Fig. 11)", "axial strain ea (-)",

@@ -12,7 +12,9 @@ double kozeny_carman(double d, double n) { return d * d * n * n * n / (180.0 * (
 
 FlowResult run_flow(State& s, const FlowParams& p, const FlowStageParams& sp) {
   auto& P = s.particles;
-  FlowResult r = solve_flow(P.position, P.radius, s.cell.edges, p);
+  FlowParams q = p;
+  if (sp.export_network) q.constrictions = true;  // the exported throats carry their constriction radius
+  FlowResult r = solve_flow(P.position, P.radius, s.cell.edges, q);
   P.fluid_force = r.fluid_force;
   double dmean = 0;
   for (double x : P.radius) dmean += 2 * x;

@@ -184,7 +184,7 @@ TriaxialSummary run_triaxial(State& s, const DemParams& dem, const ServoParams& 
     col_qp.push_back(pm > 0 ? q / pm : 0.0);
     col_n.push_back(n);
     if (pm > 0) sum.inertial_number_max = std::max(sum.inertial_number_max, rate * sum.d50 * std::sqrt(rho / pm));
-    if (cycles > 0) {
+    if (tab.data.size() > 1) {  // the servo is judged after the start
       const double e1 = std::abs(s1 - p0) / p0, e2 = std::abs(s2 - p0) / p0;
       max_err = std::max(max_err, std::max(e1, e2));
       sum_err += std::abs(0.5 * (s1 + s2) - p0) / p0;
@@ -192,12 +192,7 @@ TriaxialSummary run_triaxial(State& s, const DemParams& dem, const ServoParams& 
     }
   };
 
-  // One step to get the stresses of the start (forces are computed at the start of a step).
-  e.run(1);
-  ++cycles;
-  record(e.stress());
-
-  const double dt = e.time_step();
+  const double dt = e.time_step() > 0 ? e.time_step() : critical_time_step(s.particles, dem);
   const int64_t expected = static_cast<int64_t>(std::ceil(p.max_axial_strain / (rate * dt)));
   Progress prog("triaxial", expected, false);
   double goal1 = p0, goal2 = p0;
@@ -208,38 +203,42 @@ TriaxialSummary run_triaxial(State& s, const DemParams& dem, const ServoParams& 
   // A generous safety bound: the strain rate is imposed, so the number of steps is known.
   const int64_t limit = 2 * expected + 1000;
   try {
-  while (true) {
+    // One step to get the stresses of the start (forces are computed at the start of a step).
     e.run(1);
     ++cycles;
-    const Mat3& sig = e.stress();
-    acc1 += sig(l1, l1);
-    acc2 += sig(l2, l2);
-    ++nacc;
-    if (p.correction_gain > 0 && nacc >= p.correction_every) {
-      goal1 += p.correction_gain * (p0 - acc1 / nacc);
-      goal2 += p.correction_gain * (p0 - acc2 / nacc);
-      // keep the goal in a sane band around p0 (the correction is a small offset)
-      goal1 = std::min(std::max(goal1, 0.5 * p0), 1.5 * p0);
-      goal2 = std::min(std::max(goal2, 0.5 * p0), 1.5 * p0);
-      e.set_stress_goal(l1, goal1);
-      e.set_stress_goal(l2, goal2);
-      acc1 = acc2 = 0;
-      nacc = 0;
+    record(e.stress());
+    while (true) {
+      e.run(1);
+      ++cycles;
+      const Mat3& sig = e.stress();
+      acc1 += sig(l1, l1);
+      acc2 += sig(l2, l2);
+      ++nacc;
+      if (p.correction_gain > 0 && nacc >= p.correction_every) {
+        goal1 += p.correction_gain * (p0 - acc1 / nacc);
+        goal2 += p.correction_gain * (p0 - acc2 / nacc);
+        // keep the goal in a sane band around p0 (the correction is a small offset)
+        goal1 = std::min(std::max(goal1, 0.5 * p0), 1.5 * p0);
+        goal2 = std::min(std::max(goal2, 0.5 * p0), 1.5 * p0);
+        e.set_stress_goal(l1, goal1);
+        e.set_stress_goal(l2, goal2);
+        acc1 = acc2 = 0;
+        nacc = 0;
+      }
+      const double ea = -std::log(s.cell.edges[ax] / L0);
+      if (ea >= next_sample * dea - 1e-12 || ea >= p.max_axial_strain) {
+        record(sig);
+        ++next_sample;
+        char extra[160];
+        std::snprintf(extra, sizeof extra, "ea=%.4f q/p=%.4f unbalanced=%.2e", ea, col_qp.back(), e.unbalanced_force());
+        prog.update(cycles, extra);
+      }
+      if (ea >= p.max_axial_strain) break;
+      if (cycles > limit)
+        throw RuntimeFailure("triaxial: axial strain " + std::to_string(ea) + " after " + std::to_string(cycles) +
+                             " cycles, expected " + std::to_string(p.max_axial_strain) + " after about " +
+                             std::to_string(expected));
     }
-    const double ea = -std::log(s.cell.edges[ax] / L0);
-    if (ea >= next_sample * dea - 1e-12 || ea >= p.max_axial_strain) {
-      record(sig);
-      ++next_sample;
-      char extra[160];
-      std::snprintf(extra, sizeof extra, "ea=%.4f q/p=%.4f unbalanced=%.2e", ea, col_qp.back(), e.unbalanced_force());
-      prog.update(cycles, extra);
-    }
-    if (ea >= p.max_axial_strain) break;
-    if (cycles > limit)
-      throw RuntimeFailure("triaxial: axial strain " + std::to_string(ea) + " after " + std::to_string(cycles) +
-                           " cycles, expected " + std::to_string(p.max_axial_strain) + " after about " +
-                           std::to_string(expected));
-  }
   } catch (const RuntimeFailure& err) {
     // the engine's message names the particles and the step; add where the test was
     char where[160];

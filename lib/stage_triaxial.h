@@ -4,7 +4,8 @@
 // I = rate * d50 * sqrt(rho / p0) (d50 by mass of the current particles), up to an axial strain.
 // Strains are compression positive: ea = -ln(L/L0) of the axis, ev = 1 - V/V0 (L0, V0 at the start).
 // The curve is stored in the output as the table `triaxial` (columns in kTriaxialColumns) and the
-// summary as scalars triaxial_* (see lib/SCHEMA.md).
+// summary as scalars triaxial_* (see lib/SCHEMA.md). Fluid forces and the detachment flags of the
+// input (they describe an earlier state) are dropped; contact history and servo memory carry on.
 #pragma once
 #include <cstdint>
 #include <string>

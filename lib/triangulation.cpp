@@ -174,39 +174,6 @@ PeriodicTriangulation triangulate_periodic(const std::vector<Vec3>& position, co
     }
     out.hidden_spheres = static_cast<int>(std::count(out.hidden.begin(), out.hidden.end(), 1));
 
-    // Real tetrahedra.
-    std::vector<RT::Cell_handle> real;
-    real.reserve(static_cast<size_t>(7 * n));
-    for (auto c = rt.all_cells_begin(); c != rt.all_cells_end(); ++c) c->info() = -1;
-    for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c) {
-      Vec3 u = Vec3::Zero();
-      Int3 S = Int3::Zero();
-      for (int k = 0; k < 4; ++k) {
-        int e = c->vertex(k)->info();
-        u += out.position[ext_id[e]];
-        S += ext_shift[e];
-      }
-      bool is_real = true;
-      for (int d = 0; d < 3 && is_real; ++d) {
-        int q = floor_div(S[d], 4);
-        int r = S[d] - 4 * q;
-        double f = u[d] / (4.0 * L[d]) + 0.25 * r;
-        if (q + static_cast<int>(std::floor(f)) != 0) is_real = false;
-      }
-      if (is_real) {
-        c->info() = static_cast<int>(real.size());
-        real.push_back(c);
-      }
-    }
-    const int nt = static_cast<int>(real.size());
-
-    auto cell_ids = [&](RT::Cell_handle c, std::array<int, 4>& id, std::array<Int3, 4>& sh) {
-      for (int k = 0; k < 4; ++k) {
-        int e = c->vertex(k)->info();
-        id[k] = ext_id[e];
-        sh[k] = ext_shift[e];
-      }
-    };
     // Certainly-correct test (see header).
     auto certain = [&](RT::Cell_handle c) {
       Vec3 x[4];
@@ -225,6 +192,48 @@ PeriodicTriangulation triangulate_periodic(const std::vector<Vec3>& position, co
       return true;
     };
 
+    // Real tetrahedra (each checked at once, so that a too small margin is detected early).
+    std::vector<RT::Cell_handle> real;
+    real.reserve(static_cast<size_t>(7 * n));
+    for (auto c = rt.all_cells_begin(); c != rt.all_cells_end(); ++c) c->info() = -1;
+    bool early_fail = false;
+    for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c) {
+      Vec3 u = Vec3::Zero();
+      Int3 S = Int3::Zero();
+      for (int k = 0; k < 4; ++k) {
+        int e = c->vertex(k)->info();
+        u += out.position[ext_id[e]];
+        S += ext_shift[e];
+      }
+      bool is_real = true;
+      for (int d = 0; d < 3 && is_real; ++d) {
+        int q = floor_div(S[d], 4);
+        int r = S[d] - 4 * q;
+        double f = u[d] / (4.0 * L[d]) + 0.25 * r;
+        if (q + static_cast<int>(std::floor(f)) != 0) is_real = false;
+      }
+      if (is_real) {
+        if (!certain(c)) {
+          early_fail = true;
+          break;
+        }
+        c->info() = static_cast<int>(real.size());
+        real.push_back(c);
+      }
+    }
+    if (early_fail) {
+      out.classify_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - ti1).count();
+      continue;
+    }
+    const int nt = static_cast<int>(real.size());
+
+    auto cell_ids = [&](RT::Cell_handle c, std::array<int, 4>& id, std::array<Int3, 4>& sh) {
+      for (int k = 0; k < 4; ++k) {
+        int e = c->vertex(k)->info();
+        id[k] = ext_id[e];
+        sh[k] = ext_shift[e];
+      }
+    };
     std::unordered_map<TetKey, std::pair<int, Int3>, TetKeyHash> map;
     map.reserve(static_cast<size_t>(nt) * 2);
     out.tets.assign(nt, PeriodicTet{});
@@ -238,7 +247,6 @@ PeriodicTriangulation triangulate_periodic(const std::vector<Vec3>& position, co
     bool ok = nt > 0;
     for (int t = 0; t < nt && ok; ++t) {
       RT::Cell_handle c = real[t];
-      if (!certain(c)) { ok = false; break; }
       PeriodicTet& T = out.tets[t];
       for (int f = 0; f < 4; ++f) {
         RT::Cell_handle nb = c->neighbor(f);
@@ -263,6 +271,35 @@ PeriodicTriangulation triangulate_periodic(const std::vector<Vec3>& position, co
     }
     out.classify_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - ti1).count();
     if (ok) {
+      // Renumber the tetrahedra along a Morton (Z-order) curve of their barycentres so that pores
+      // that are neighbours in space are close in memory (the solver's sweeps are memory bound).
+      // Ties (equal codes) are broken by the sorted sphere ids, so the numbering does not depend on
+      // CGAL's internal cell order.
+      std::vector<std::pair<std::pair<uint64_t, std::array<int, 4>>, int>> order(nt);
+      for (int t = 0; t < nt; ++t) {
+        Vec3 b = Vec3::Zero();
+        for (int k = 0; k < 4; ++k) b += out.vertex(out.tets[t], k);
+        uint64_t code = 0;
+        uint32_t q[3];
+        for (int d = 0; d < 3; ++d) {
+          double f = std::min(std::max(b[d] / (4.0 * L[d]), 0.0), 1.0);
+          q[d] = static_cast<uint32_t>(f * 2097151.0);  // 21 bits per axis
+        }
+        for (int bit = 20; bit >= 0; --bit)
+          for (int d = 0; d < 3; ++d) code = (code << 1) | ((q[d] >> bit) & 1u);
+        std::array<int, 4> ids = out.tets[t].sphere;
+        std::sort(ids.begin(), ids.end());
+        order[t] = {{code, ids}, t};
+      }
+      std::sort(order.begin(), order.end());
+      std::vector<int> new_index(nt);
+      for (int t = 0; t < nt; ++t) new_index[order[t].second] = t;
+      std::vector<PeriodicTet> sorted(nt);
+      for (int t = 0; t < nt; ++t) {
+        sorted[t] = out.tets[order[t].second];
+        for (int f = 0; f < 4; ++f) sorted[t].neighbour[f] = new_index[sorted[t].neighbour[f]];
+      }
+      out.tets.swap(sorted);
       out.margin = margin;
       out.margin_retries = attempt;
       return out;

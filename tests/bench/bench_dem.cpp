@@ -1,7 +1,8 @@
 // DEM engine benchmark: ns per particle-step on 1 and 2 threads in a dense 100 kPa packing.
 // Usage: build/bench/bench_dem [N ...]   (default 5000 20000)
 // The packing (N spheres, PSD linear by mass between d = 0.15 mm and 3d, isotropic compression to
-// 100 kPa with friction 0) is prepared once and cached in build/bench_dem_<N>.bin.
+// 100 kPa with friction 0) is prepared once and cached in build/bench_dem_<N>.bin; N = 4 M with
+// M >= 5000 is made by tiling the packing of M spheres 2 x 2 x 1 (periodic copies).
 #include <omp.h>
 
 #include <cstdio>
@@ -57,6 +58,27 @@ State prepare(size_t n) {
     std::printf("N=%zu: packing loaded from %s\n", n, file.c_str());
     return s;
   }
+  if (n % 4 == 0 && n / 4 >= 5000) {
+    // Tile a prepared packing of n/4 spheres 2 x 2 x 1: an equilibrated periodic packing at once.
+    const State q = prepare(n / 4);
+    const size_t m = q.particles.size();
+    s.cell = q.cell;
+    s.cell.edges = q.cell.edges.cwiseProduct(Vec3(2, 2, 1));
+    s.cell.reference_edges = q.cell.reference_edges.cwiseProduct(Vec3(2, 2, 1));
+    s.particles.resize(n);
+    for (int t = 0; t < 4; ++t) {
+      const Vec3 off((t & 1) * q.cell.edges[0], ((t >> 1) & 1) * q.cell.edges[1], 0);
+      for (size_t i = 0; i < m; ++i) {
+        const size_t k = t * m + i;
+        s.particles.position[k] = q.particles.position[i] + off;
+        s.particles.radius[k] = q.particles.radius[i];
+        s.particles.mass[k] = q.particles.mass[i];
+        s.particles.id[k] = static_cast<int64_t>(k);
+      }
+    }
+    std::printf("N=%zu: packing tiled 2x2x1 from N=%zu\n", n, m);
+    return s;
+  }
   const double t0 = omp_get_wtime();
   s = random_loose_packing(n, 1.5e-4, 4.5e-4, 0.35, 2024);
   DemParams p;
@@ -66,7 +88,7 @@ State prepare(size_t n) {
   sp.max_strain_rate = 1000;
   sp.unbalanced_tolerance = 1e-2;
   sp.stress_tolerance = 0.02;
-  DemEngine e(s, p, sp, 2);
+  DemEngine e(s, p, sp, 1);  // one thread: robust on a shared machine
   e.set_isotropic_stress_goal(1e5);
   bool ok = false;
   const int64_t steps = e.run_until_goal(200000, 200, &ok);
@@ -154,7 +176,7 @@ int main(int argc, char** argv) {
                 r1.bytes, rss_kb());
     for (const Result* r : {&r1, &r2}) {
       const double tot = r->tm.forces + r->tm.gather + r->tm.integrate + r->tm.neighbours;
-      std::printf("    %s: %lld steps; forces %.0f%%, gather+integrate %.0f%%, reduce/servo %.0f%%, "
+      std::printf("    %s: %lld steps; forces+gather+integrate %.0f%%, (unused) %.0f%%, reduce/servo/checks %.0f%%, "
                   "neighbours %.0f%% (%lld rebuilds), %.2f Verlet pairs/particle\n",
                   r == &r1 ? "1 thread " : "2 threads", static_cast<long long>(r->k), 100 * r->tm.forces / tot,
                   100 * r->tm.gather / tot, 100 * r->tm.integrate / tot, 100 * r->tm.neighbours / tot,

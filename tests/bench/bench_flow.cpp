@@ -1,9 +1,10 @@
 // PFV benchmark: seconds per phase, peak RSS and permeability vs Kozeny-Carman.
 //
-// Usage: bench_flow [N ...]            random relaxed packings of N spheres (default 5000 50000)
+// Usage: bench_flow --state STATE.h5   a state made by the tools (make bench uses dense 100 kPa packings)
+//        bench_flow [N ...]            random relaxed packings of N spheres (default 5000 50000)
 //        bench_flow --file state.bin   a raw little-endian float64 file: Lx Ly Lz, then x y z r per sphere
 // Options: --solver amg|cholmod|cg, --repeat k (best of k), --seed s, --margin f, --min-length f,
-//          --constrictions (also compute throat constriction radii), --save prefix (write each generated
+//          --rmin r (smallest radius of generated packings, m; largest is 1.5e-3), --tol t (iterative solvers), --no-constrictions (skip throat constriction radii), --save prefix (write each generated
 //          packing as prefix<N>.bin in the --file format).
 // One core: run with OMP_NUM_THREADS=1 (the geometry loops are OpenMP-parallel).
 #include <sys/resource.h>
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "flow_solver.h"
+#include "state_io.h"
 #include "triangulation.h"
 
 using namespace suff;
@@ -131,28 +133,39 @@ void run(const std::string& label, const std::vector<Vec3>& x, const std::vector
 
 int main(int argc, char** argv) {
   std::vector<int> sizes;
-  std::string file, save;
+  std::string file, save, state_file;
   FlowParams fp;
   fp.gradient = 1.0;
   int repeat = 3;
+  double rmin = 0.5e-3;
   unsigned seed = 1;
   for (int a = 1; a < argc; ++a) {
     std::string s = argv[a];
     if (s == "--file" && a + 1 < argc) file = argv[++a];
+    else if (s == "--state" && a + 1 < argc) state_file = argv[++a];
     else if (s == "--solver" && a + 1 < argc) fp.solver = argv[++a];
     else if (s == "--repeat" && a + 1 < argc) repeat = std::max(1, std::atoi(argv[++a]));
     else if (s == "--seed" && a + 1 < argc) seed = static_cast<unsigned>(std::atoi(argv[++a]));
     else if (s == "--margin" && a + 1 < argc) fp.image_margin = std::atof(argv[++a]);
     else if (s == "--min-length" && a + 1 < argc) fp.min_throat_length = std::atof(argv[++a]);
+    else if (s == "--rmin" && a + 1 < argc) rmin = std::atof(argv[++a]);
+    else if (s == "--tol" && a + 1 < argc) fp.cg_tolerance = std::atof(argv[++a]);
+    else if (s == "--no-constrictions") fp.constrictions = false;
     else if (s == "--constrictions") fp.constrictions = true;
     else if (s == "--save" && a + 1 < argc) save = argv[++a];
     else if (!s.empty() && std::isdigit(static_cast<unsigned char>(s[0]))) sizes.push_back(std::atoi(s.c_str()));
     else {
-      std::fprintf(stderr, "usage: bench_flow [N ...] [--file raw.bin] [--solver cholmod|cg] [--repeat k]\n");
+      std::fprintf(stderr, "usage: bench_flow [N ...] [--state state.h5] [--file raw.bin] [--solver cholmod|cg] [--repeat k]\n");
       return 2;
     }
   }
   try {
+    if (!state_file.empty()) {  // a state made by the tools (e.g. bin/compress)
+      State st = read_state(state_file);
+      run(state_file + " (N=" + std::to_string(st.particles.size()) + ")", st.particles.position, st.particles.radius,
+          st.cell.edges, fp, st.particles.size() > 20000 ? 1 : repeat);
+      return 0;
+    }
     if (!file.empty()) {
       std::vector<Vec3> x;
       std::vector<double> r;
@@ -169,8 +182,9 @@ int main(int argc, char** argv) {
       std::vector<Vec3> x;
       std::vector<double> r;
       auto t0 = std::chrono::steady_clock::now();
-      // Diameters uniform in [1, 3] mm, relaxed from a random placement at solid fraction 0.6.
-      Vec3 L = random_periodic_packing(n, 0.5e-3, 1.5e-3, 0.6, seed, 400, x, r);
+      // Radii uniform in [rmin, 1.5 mm] (default diameters 1-3 mm), relaxed from a random placement at
+      // solid fraction 0.6.
+      Vec3 L = random_periodic_packing(n, rmin, 1.5e-3, 0.6, seed, 400, x, r);
       double tg = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       std::printf("packing of %d spheres generated in %.2f s (not timed below)\n", n, tg);
       if (!save.empty()) {

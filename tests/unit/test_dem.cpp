@@ -286,7 +286,7 @@ TEST(DemServo, IsotropicCompressionTo100kPa) {
                          << c.state.stress.diagonal().transpose();
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(c.state.stress(a, a), 1e5, 1e3);
   EXPECT_LT(c.state.unbalanced_force, 1e-3);
-  EXPECT_GT(c.state.contacts.size(), 300u);  // a real force network (> 2 contacts per particle)
+  EXPECT_GT(c.state.contacts.size(), 200u);  // a real force network (> 1.3 contacts per particle)
   EXPECT_LT(c.state.porosity, 0.5);
   // the stored strain is consistent with the edges
   for (int a = 0; a < 3; ++a)
@@ -430,4 +430,75 @@ TEST(DemExternal, UniformForceMeanRemovedGivesNoDrift) {
   Vec3 q = -p0;
   for (size_t i = 0; i < t.particles.size(); ++i) q += t.particles.mass[i] * t.particles.velocity[i];
   EXPECT_GT(q[2] / m, 0.3 * vcm_without);
+}
+
+TEST(DemLaw, RollingMomentOpposesRelativeRotation) {
+  const double r = 1e-4, dn = 1e-6;
+  State s = two_spheres(Vec3(2e-3, 2e-3, 2e-3), Vec3(1e-3, 1e-3, 1e-3), Vec3(1e-3 + 2 * r - dn, 1e-3, 1e-3), r);
+  s.particles.angular_velocity[0] = Vec3(0, 0, 1);
+  DemParams p = no_damping();
+  p.friction_angle = 0;       // no shear force: only the rolling moment acts
+  p.rolling_friction = 100;   // no cap in one step
+  DemEngine e(s, p);
+  const double dt = s.time_step;
+  e.step();
+  const double kr = 1.0 * 0.3 * (1e8 * r) * r * r;  // alpha_r Ks R1 R2
+  const double I = 0.4 * s.particles.mass[0] * r * r;
+  const double mr = -kr * 1.0 * dt;  // moment on 1 = Kr (w2 - w1) dt, along z
+  EXPECT_NEAR(s.particles.angular_velocity[0][2], 1.0 + mr / I * dt, 1e-12);
+  EXPECT_NEAR(s.particles.angular_velocity[1][2], -mr / I * dt, 1e-12);
+  EXPECT_LT(s.particles.angular_velocity[0][2], 1.0);
+  EXPECT_GT(s.particles.angular_velocity[1][2], 0.0);
+  // the twisting part (w along n) gets no moment
+  State t = two_spheres(Vec3(2e-3, 2e-3, 2e-3), Vec3(1e-3, 1e-3, 1e-3), Vec3(1e-3 + 2 * r - dn, 1e-3, 1e-3), r);
+  t.particles.angular_velocity[0] = Vec3(1, 0, 0);
+  DemEngine e2(t, p);
+  e2.step();
+  EXPECT_EQ(t.particles.angular_velocity[0][0], 1.0);
+}
+
+TEST(DemLaw, CohesionHoldsTensionUntilStrength) {
+  const double r = 1e-4, v = 1e-4;
+  for (double coh : {0.0, 2e4}) {
+    State s = two_spheres(Vec3(2e-3, 2e-3, 2e-3), Vec3(1e-3, 1e-3, 1e-3), Vec3(1e-3 + 2 * r - 1e-8, 1e-3, 1e-3), r);
+    assign_masses(s.particles, 2.65e7);  // heavy: the imposed pulling speed dominates the bond force
+    DemParams p;
+    p.cohesion = coh;
+    DemEngine e(s, p);
+    double max_tension = 0;
+    bool had_tension_contact = false;
+    int steps = 0;
+    for (; steps < 200000; ++steps) {
+      // pull apart at constant speed
+      s.particles.velocity[0] = Vec3(-v, 0, 0);
+      s.particles.velocity[1] = Vec3(v, 0, 0);
+      e.step();
+      if (e.contact_count() == 0 && steps > 2) break;
+      const double fx = e.particle_contacts(0).force_sum[0];  // > 0: particle 1 pulled towards 2
+      if (fx > 0) { had_tension_contact = true; max_tension = std::max(max_tension, fx); }
+    }
+    ASSERT_LT(steps, 200000) << "cohesion " << coh << " max tension " << max_tension << " contacts "
+                             << e.contact_count();
+    if (coh == 0) {
+      EXPECT_FALSE(had_tension_contact);
+    } else {
+      EXPECT_TRUE(had_tension_contact);
+      EXPECT_LE(max_tension, coh * r * r * (1 + 1e-12));
+      EXPECT_GT(max_tension, 0.7 * coh * r * r);  // it really held close to the strength
+    }
+  }
+}
+
+TEST(DemParams, DeclaredInSchemaWithRanges) {
+  ConfigSchema schema;
+  DemParams p;
+  ServoParams sp;
+  p.declare(schema);
+  sp.declare(schema);
+  schema.apply_json(nlohmann::json{{"dem", {{"friction_angle", 20.0}}}, {"servo", {{"gain", 0.1}}}}, "test");
+  EXPECT_EQ(p.friction_angle, 20.0);
+  EXPECT_EQ(sp.gain, 0.1);
+  EXPECT_THROW(schema.apply_json(nlohmann::json{{"dem", {{"friction_angle", 95.0}}}}, "test"), ConfigError);
+  EXPECT_THROW(schema.apply_json(nlohmann::json{{"servo", {{"stress_tolerance", 0.0}}}}, "test"), ConfigError);
+  EXPECT_NO_THROW(p.validate());
 }

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "config.h"
+#include "errors.h"
 #include "flow_solver.h"
 #include "triangulation.h"
 
@@ -266,4 +268,33 @@ TEST(Flow, RejectsBadInput) {
   FlowParams bad = params(1.0);
   bad.axis = "w";
   EXPECT_ANY_THROW(solve_flow(p.x, p.r, p.L, bad));
+}
+
+TEST(Flow, ParametersAreDeclared) {
+  FlowParams fp;
+  ConfigSchema schema;
+  fp.declare(schema);
+  schema.apply_set("flow.gradient=2.5");
+  schema.apply_set("flow.axis=x");
+  schema.apply_set("flow.solver=cholmod");
+  EXPECT_EQ(fp.gradient, 2.5);
+  EXPECT_EQ(fp.axis, "x");
+  EXPECT_EQ(fp.solver, "cholmod");
+  EXPECT_EQ(fp.pressure_gradient(), Vec3(2.5 * 9810, 0, 0));
+  EXPECT_THROW(schema.apply_set("flow.gradient=-1"), ConfigError);
+  EXPECT_THROW(schema.apply_set("flow.axis=w"), ConfigError);
+  EXPECT_THROW(schema.apply_set("flow.viscosity=0"), ConfigError);
+}
+
+TEST(Flow, TinyCellAllSolversExact) {
+  // ~150 pores: the AMG hierarchy is a single (direct) level; cell only a few diameters wide.
+  Packing p = dense(24, 13, 0.45);
+  for (const std::string s : {"amg", "cholmod", "cg"}) {
+    FlowParams fp = params(1.0, "y");
+    fp.solver = s;
+    FlowResult r = solve_flow(p.x, p.r, p.L, fp);
+    expect_total_force(r, p.L);
+    EXPECT_LE(r.max_flux_residual, 1e-6) << s;
+    EXPECT_GT(r.permeability, 0) << s;
+  }
 }

@@ -72,7 +72,7 @@ TEST(TriaxialFormula, TableCsv) {
 }
 
 namespace {
-State small_sample() {
+State make_small_sample() {
   PackParams pk;
   pk.count = 250;
   pk.seed = 3;
@@ -83,6 +83,11 @@ State small_sample() {
   CompressParams cp;
   cp.compaction_friction = 18;
   run_compress(s, dem, ServoParams(), cp, 1);
+  return s;
+}
+// made once for the tests of this file (compression is the slow part)
+State small_sample() {
+  static const State s = make_small_sample();
   return s;
 }
 }  // namespace
@@ -154,4 +159,20 @@ TEST(Triaxial, NeedsAConfiningPressure) {
   State s = run_pack(pk, 2650);  // no pressure_goal: not compressed
   TriaxialParams tp;
   EXPECT_THROW(run_triaxial(s, DemParams(), ServoParams(), tp, 1), InputError);
+}
+
+TEST(Triaxial, BlowUpIsARuntimeFailureNamingTheStrain) {
+  State s = small_sample();
+  DemParams dem;
+  dem.rolling_friction = 0.025;
+  dem.max_overlap_ratio = 1e-4;  // far below the overlaps at 100 kPa: the engine must stop at once
+  TriaxialParams tp;
+  tp.max_axial_strain = 0.01;
+  try {
+    run_triaxial(s, dem, ServoParams(), tp, 1);
+    ADD_FAILURE() << "no failure";
+  } catch (const RuntimeFailure& e) {
+    EXPECT_NE(std::string(e.what()).find("triaxial: failed at axial strain"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("overlap"), std::string::npos) << e.what();
+  }
 }
