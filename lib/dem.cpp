@@ -160,7 +160,7 @@ class DemEngineImpl {
   std::vector<uint8_t> active;
   std::vector<Vec3> shear, roll, f1, t1, t2, branch;
   std::vector<double> kn, kr;
-  std::vector<int32_t> adj_start, adj;  // per particle: 2*pair + (particle is i2)
+  std::vector<int32_t> adj_start, adj;  // per particle p: the pairs where p is i2, in key order
   std::vector<int32_t> first_pair;      // pairs of particle p as i1: [first_pair[p], first_pair[p+1])
   Vec3 edges_at_rebuild{1, 1, 1};
   double max_disp = 0;
@@ -329,13 +329,12 @@ class DemEngineImpl {
     for (size_t c = 0; c < np; ++c) first_pair[key[c].i1 + 1]++;
     for (size_t i = 0; i < n; ++i) first_pair[i + 1] += first_pair[i];
     adj_start.assign(n + 1, 0);
-    for (size_t c = 0; c < np; ++c) { adj_start[key[c].i1 + 1]++; adj_start[key[c].i2 + 1]++; }
+    for (size_t c = 0; c < np; ++c) adj_start[key[c].i2 + 1]++;
     for (size_t i = 0; i < n; ++i) adj_start[i + 1] += adj_start[i];
     adj.resize(adj_start[n]);
     std::vector<int32_t> fill(adj_start.begin(), adj_start.end() - 1);
     for (size_t c = 0; c < np; ++c) {
-      adj[fill[key[c].i1]++] = static_cast<int32_t>(2 * c);
-      adj[fill[key[c].i2]++] = static_cast<int32_t>(2 * c + 1);
+      adj[fill[key[c].i2]++] = static_cast<int32_t>(c);
     }
     for (auto& d : disp) d.setZero();
     max_disp = 0;
@@ -407,7 +406,23 @@ class DemEngineImpl {
     bool need_stiffness = false;  // servo stiffness estimate, only for stress-controlled axes
     for (int a = 0; a < 3; ++a) need_stiffness = need_stiffness || st.servo.mode[a] == ServoMode::stress;
 
-    auto force = [&](long c, double& mymax, long& myarg) __attribute__((always_inline)) {
+    // Stress / stiffness contribution of an active pair, added to its i1's block in pair order.
+    auto add_stress = [&](const Vec3& f, const Vec3& l, double k, Mat3& sig, BlockSums& bs)
+        __attribute__((always_inline)) {
+      sig.noalias() -= f * l.transpose();  // force on 2 is -f
+      bs.contacts++;
+      if (need_stiffness) {
+        const Vec3 l2 = l.cwiseProduct(l);
+        const double w = k / l2.sum();
+        for (int q = 0; q < 3; ++q) bs.stiff[q] += w * l2[q] * l2[q];
+      }
+    };
+
+    // acc == nullptr: phase 0 (store the branch for later); else add the stress contribution.
+    // acc == nullptr: phase 0 (store branch and torque on 1 for later); else add the stress
+    // contribution and accumulate force/torque on particle 1 (slot i1 - base) directly.
+    auto force = [&](long c, double& mymax, long& myarg, Mat3* sig, BlockSums* bs, Vec3* accF, Vec3* accT,
+                     int32_t base) __attribute__((always_inline)) {
         const PairKey k = key[c];
         const int32_t i = k.i1, j = k.i2;
         Vec3 l = X[j] - X[i];
@@ -446,17 +461,22 @@ class DemEngineImpl {
         const Vec3 f = fs - fn * n;
         f1[c] = f;
         const Vec3 nxf = n.cross(fs);
-        t1[c] = a1 * nxf + mr;
+        const Vec3 tq1 = a1 * nxf + mr;
         t2[c] = a2 * nxf - mr;
-        branch[c] = l;
+        if (sig) {
+          add_stress(f, l, kn[c], *sig, *bs);
+          accF[i - base] += f;
+          accT[i - base] += tq1;
+        } else {
+          branch[c] = l;
+          t1[c] = tq1;
+        }
         const double ratio_ov = dn / rmin;
         if (ratio_ov > mymax || !(ratio_ov == ratio_ov)) { mymax = ratio_ov == ratio_ov ? ratio_ov : kInf; myarg = c; }
     };
 
-    auto gather_block = [&](long b) __attribute__((always_inline)) {
-      BlockSums bs{};
-      bs.bad_slot = -1;
-      Mat3 sig = Mat3::Zero();
+    auto gather_block = [&](long b, BlockSums& bs, const Vec3* accF, const Vec3* accT)
+        __attribute__((always_inline)) {
       const size_t pend = std::min(n, static_cast<size_t>((b + 1) * kBlock));
       for (size_t p = static_cast<size_t>(b * kBlock); p < pend; ++p) {
         Vec3 F = Vec3::Zero(), T = Vec3::Zero(), Fext = Vec3::Zero();
@@ -466,25 +486,13 @@ class DemEngineImpl {
           F = Fext;
         }
         for (int32_t e = adj_start[p]; e < adj_start[p + 1]; ++e) {
-          const int32_t c = adj[e] >> 1;
+          const int32_t c = adj[e];
           if (!active[c]) continue;
-          if ((adj[e] & 1) == 0) {
-            const Vec3& f = f1[c];
-            F += f;
-            T += t1[c];
-            const Vec3& l = branch[c];
-            sig.noalias() -= f * l.transpose();  // force on 2 is -f
-            bs.contacts++;
-            if (need_stiffness) {
-              const Vec3 l2 = l.cwiseProduct(l);
-              const double w = kn[c] / l2.sum();
-              for (int q = 0; q < 3; ++q) bs.stiff[q] += w * l2[q] * l2[q];
-            }
-          } else {
-            F -= f1[c];
-            T += t2[c];
-          }
+          F -= f1[c];
+          T += t2[c];
         }
+        F += accF[p - b * kBlock];
+        T += accT[p - b * kBlock];
         resultant[p] = F;
         // leapfrog with Cundall local damping
         Vec3 a = F * inv_mass[p];
@@ -515,8 +523,6 @@ class DemEngineImpl {
         if (bs.bad_slot < 0 && !(std::isfinite(x.sum()) && std::isfinite(v.sum()) && std::isfinite(w.sum())))
           bs.bad_slot = static_cast<int32_t>(p);
       }
-      for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
-      blocks[b] = bs;
     };
 
 #pragma omp parallel num_threads(nt)
@@ -530,15 +536,31 @@ class DemEngineImpl {
       long myarg = -1;
       if (T > 1) {
         for (int32_t p = p0; p < p1; ++p)
-          for (int32_t c = first_pair[p + 1] - 1; c >= first_pair[p] && key[c].i2 >= p1; --c) force(c, mymax, myarg);
+          for (int32_t c = first_pair[p + 1] - 1; c >= first_pair[p] && key[c].i2 >= p1; --c)
+            force(c, mymax, myarg, nullptr, nullptr, nullptr, nullptr, 0);
 #pragma omp barrier
       }
       for (long b = b0; b < b1; ++b) {
         const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
         const int32_t c1 = first_pair[q1];
-        for (int32_t c = first_pair[q0]; c < c1; ++c)
-          if (key[c].i2 < p1) force(c, mymax, myarg);
-        gather_block(b);
+        BlockSums bs{};
+        bs.bad_slot = -1;
+        Mat3 sig = Mat3::Zero();
+        Vec3 accF[kBlock], accT[kBlock];
+        for (size_t q = 0; q < q1 - q0; ++q) { accF[q].setZero(); accT[q].setZero(); }
+        const int32_t base = static_cast<int32_t>(q0);
+        for (int32_t c = first_pair[q0]; c < c1; ++c) {
+          if (key[c].i2 < p1) {
+            force(c, mymax, myarg, &sig, &bs, accF, accT, base);
+          } else if (active[c]) {  // computed in phase 0
+            add_stress(f1[c], branch[c], kn[c], sig, bs);
+            accF[key[c].i1 - base] += f1[c];
+            accT[key[c].i1 - base] += t1[c];
+          }
+        }
+        gather_block(b, bs, accF, accT);
+        for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
+        blocks[b] = bs;
       }
       tmax[t] = mymax;
       targ[t] = myarg;
@@ -690,12 +712,17 @@ class DemEngineImpl {
   ParticleContactSummary summary(size_t p) const {
     ParticleContactSummary s;
     double sum = 0;
-    for (int32_t e = adj_start[p]; e < adj_start[p + 1]; ++e) {
-      const int32_t c = adj[e] >> 1;
+    for (int32_t e = adj_start[p]; e < adj_start[p + 1]; ++e) {  // p is particle 2
+      const int32_t c = adj[e];
       if (!active[c]) continue;
-      const Vec3 f = (adj[e] & 1) == 0 ? f1[c] : Vec3(-f1[c]);
-      s.force_sum += f;
-      sum += f.norm();
+      s.force_sum -= f1[c];
+      sum += f1[c].norm();
+      s.contact_count++;
+    }
+    for (int32_t c = first_pair[p]; c < first_pair[p + 1]; ++c) {  // p is particle 1
+      if (!active[c]) continue;
+      s.force_sum += f1[c];
+      sum += f1[c].norm();
       s.contact_count++;
     }
     s.mean_force = s.contact_count ? sum / s.contact_count : 0;

@@ -131,7 +131,9 @@ const Table& triaxial_table(const State& s, const std::string& path) {
 }
 
 void require_plotting(const AnalyseParams& p, const std::string& out, const std::string& what) {
-  if (p.plots && out == "-") throw UsageError("analyse.what = " + what + " writes curve files beside --out: give a file, not -");
+  if (p.plots && out == "-")
+    throw UsageError("analyse.what = " + what +
+                     " writes curve files beside --out: give a file, not - (or set analyse.plots=false)");
 }
 
 }  // namespace

@@ -26,6 +26,11 @@ M=$(value "$WORK/t.h5" triaxial_peak_stress_ratio)
 awk -v phi="$phi" -v m="$M" 'BEGIN { e = atan2(3*m/(6+m), sqrt(1-(3*m/(6+m))^2)) * 45 / atan2(1, 1);
   exit !(phi > 5 && phi < 60 && (phi - e)^2 < 1e-16) }' || fail "peak friction angle $phi for M = $M"
 for k in triaxial_large_strain_stress_ratio triaxial_critical_porosity triaxial_inertial_number_max; do value "$WORK/t.h5" $k > /dev/null; done
+# deterministic: the same run again, and on 2 threads, gives the same curve bit for bit
+"$BIN/triaxial" --in "$WORK/compress.h5" --out "$WORK/t_again.h5" $C
+cmp -s "$WORK/t.csv" "$WORK/t_again.csv" || fail "a second identical run gives another curve"
+"$BIN/triaxial" --in "$WORK/compress.h5" --out "$WORK/t_2threads.h5" --config "$WORK/config.json" --threads 2 --quiet
+cmp -s "$WORK/t.csv" "$WORK/t_2threads.csv" || fail "2 threads give another curve"
 # failures: a state without p0 (exit 3), a bad axis (exit 2), an existing output (exit 2)
 expect_exit 3 "pressure_goal" -- "$BIN/triaxial" --in "$WORK/pack.h5" --out "$WORK/x.h5" $C
 expect_exit 2 "triaxial.axis" -- "$BIN/triaxial" --in "$WORK/compress.h5" --out "$WORK/x.h5" $C --set triaxial.axis=w

@@ -502,3 +502,21 @@ TEST(DemParams, DeclaredInSchemaWithRanges) {
   EXPECT_THROW(schema.apply_json(nlohmann::json{{"servo", {{"stress_tolerance", 0.0}}}}, "test"), ConfigError);
   EXPECT_NO_THROW(p.validate());
 }
+
+TEST(DemServo, MixedAxesTriaxialLoading) {
+  // axis z strain-controlled (compression), x and y held at 100 kPa: the deviator grows while the
+  // lateral stresses stay near their goal.
+  State s = compressed_sample().state;
+  DemEngine e(s, DemParams(), fast_servo(), 1);
+  e.set_stress_goal(0, 1e5);
+  e.set_stress_goal(1, 1e5);
+  e.set_strain_rate_goal(2, -5.0);
+  const double ez0 = s.cell.strain[2];
+  e.run(4000);
+  // L *= 1 + rate dt per step
+  EXPECT_NEAR(s.cell.strain[2] - ez0, 4000 * std::log1p(-5.0 * s.time_step), 1e-11);
+  EXPECT_GT(e.stress()(2, 2), 1.2e5);
+  EXPECT_NEAR(e.stress()(0, 0), 1e5, 0.1e5);
+  EXPECT_NEAR(e.stress()(1, 1), 1e5, 0.1e5);
+  EXPECT_GT(s.cell.strain_rate[0], 0);  // lateral extension under axial compression
+}
