@@ -160,8 +160,10 @@ class DemEngineImpl {
   std::vector<uint8_t> active;
   std::vector<Vec3> shear, roll, f1, t1, t2, branch;
   std::vector<double> kn, kr;
+  std::vector<double> branch_inv_d2;   // 1/|branch|^2 of the phase-0 pairs
   std::vector<int32_t> adj_start, adj;  // per particle p: the pairs where p is i2, in key order
   std::vector<int32_t> first_pair;      // pairs of particle p as i1: [first_pair[p], first_pair[p+1])
+  std::vector<Vec3> acc_f, acc_t;       // per particle: force / torque sums of the step (zero between steps)
   Vec3 edges_at_rebuild{1, 1, 1};
   double max_disp = 0;
 
@@ -216,6 +218,8 @@ class DemEngineImpl {
     }
     disp.assign(n, Vec3::Zero());
     resultant.assign(n, Vec3::Zero());
+    acc_f.assign(n, Vec3::Zero());
+    acc_t.assign(n, Vec3::Zero());
     wrapd.assign(n, {0, 0, 0});
     st.time_step = critical_time_step(P, prm);
     check_cell();
@@ -317,6 +321,7 @@ class DemEngineImpl {
     const size_t np = key.size();
     f1.assign(np, Vec3::Zero()); t1.assign(np, Vec3::Zero()); t2.assign(np, Vec3::Zero());
     branch.assign(np, Vec3::Zero());
+    branch_inv_d2.assign(np, 0.0);
     kn.resize(np); kr.resize(np);
     for (size_t c = 0; c < np; ++c) {
       const ContactStiffness k = contact_stiffness(P.radius[key[c].i1], P.radius[key[c].i2], prm.young_modulus,
@@ -372,22 +377,43 @@ class DemEngineImpl {
   // ------------------------------------------------------------ one step
   // One step of forces, gather and integration, fused for cache locality. Pairs are sorted by
   // i1, so once the pairs of a block of particles are computed, every pair touching a particle of
-  // that block is known (a pair (q, p) has q < p) and the block can be gathered and integrated
-  // while its data is still in cache; later pairs never read those particles. With several
-  // threads, each owns a contiguous range of blocks; the pairs that reach into a later range are
-  // computed first (phase 0, before a barrier) so no thread reads a particle another has moved.
-  // Sums are per particle in pair-key order, so results do not depend on the thread count.
+  // that block is known (a pair (q, p) has q < p) and the block can be integrated while its data
+  // is still in cache; later pairs never read those particles. Each pair adds its force and
+  // torques straight into per-particle accumulators (acc_f, acc_t) of both particles, so every
+  // particle sums its contacts in pair-key order. With several threads, each owns a contiguous
+  // range of blocks; the pairs that reach into a later range are computed first (phase 0, before a
+  // barrier, stored per pair) and then added by both owners at their place in pair-key order, so
+  // results do not depend on the thread count nor on when the Verlet list was rebuilt.
   void step_fused() {
     const double t0 = omp_get_wtime();
     const size_t n = P.size();
-    std::vector<Vec3>& X = P.position;
-    std::vector<Vec3>& V = P.velocity;
-    std::vector<Vec3>& W = P.angular_velocity;
-    const std::vector<double>& R = P.radius;
+    Vec3* const X = P.position.data();
+    Vec3* const V = P.velocity.data();
+    Vec3* const W = P.angular_velocity.data();
+    const double* const R = P.radius.data();
+    const PairKey* const K = key.data();
+    uint8_t* const A = active.data();
+    Vec3* const SH = shear.data();
+    Vec3* const RO = roll.data();
+    Vec3* const F1 = f1.data();
+    Vec3* const T1 = t1.data();
+    Vec3* const T2 = t2.data();
+    Vec3* const BR = branch.data();
+    double* const ID2 = branch_inv_d2.data();
+    const double* const KN = kn.data();
+    const double* const KR = kr.data();
+    Vec3* const AF = acc_f.data();
+    Vec3* const AT = acc_t.data();
+    const int32_t* const FP = first_pair.data();
+    const int32_t* const AS = adj_start.data();
+    const int32_t* const AD = adj.data();
     const Vec3 L = st.cell.edges;
     const Vec3 er = st.cell.strain_rate;
     const double dt = st.time_step;
     const double ratio = prm.stiffness_ratio, eta = prm.rolling_friction, coh = prm.cohesion, tphi = tan_phi;
+    // pairs with dn <= thr_lo * rmin are certainly below the blow-up ratio (no division needed);
+    // the others get their exact ratio dn / rmin tracked.
+    const double thr_lo = prm.max_overlap_ratio * (1 - 1e-9);
     const long nblocks = static_cast<long>((n + kBlock - 1) / kBlock);
     blocks.assign(nblocks, BlockSums{});
     tmax.assign(nt, -1.0);
@@ -406,8 +432,9 @@ class DemEngineImpl {
     bool need_stiffness = false;  // servo stiffness estimate, only for stress-controlled axes
     for (int a = 0; a < 3; ++a) need_stiffness = need_stiffness || st.servo.mode[a] == ServoMode::stress;
 
-    // Stress / stiffness contribution of an active pair, added to its i1's block in pair order.
-    auto add_stress = [&](const Vec3& f, const Vec3& l, double k, Mat3& sig, BlockSums& bs)
+    // Stress / stiffness contribution of an active pair (branch l, |l|^2 = d2), added to its i1's
+    // block in pair order.
+    auto add_stress = [&](const Vec3& f, const Vec3& l, double k, double inv_d2, Mat3& sig, BlockSums& bs)
         __attribute__((always_inline)) {
       sig.noalias() -= f * l.transpose();  // force on 2 is -f
       bs.contacts++;
@@ -418,81 +445,85 @@ class DemEngineImpl {
       }
     };
 
-    // acc == nullptr: phase 0 (store the branch for later); else add the stress contribution.
-    // acc == nullptr: phase 0 (store branch and torque on 1 for later); else add the stress
-    // contribution and accumulate force/torque on particle 1 (slot i1 - base) directly.
-    auto force = [&](long c, double& mymax, long& myarg, Mat3* sig, BlockSums* bs, Vec3* accF, Vec3* accT,
-                     int32_t base) __attribute__((always_inline)) {
-        const PairKey k = key[c];
+    // sig == nullptr: phase 0 (store branch, force and torques for later); else add the stress
+    // contribution and accumulate force/torque on both particles directly.
+    auto force = [&](long c, double& mymax, long& myarg, Mat3* sig, BlockSums* bs) __attribute__((always_inline)) {
+        const PairKey k = K[c];
         const int32_t i = k.i1, j = k.i2;
         Vec3 l = X[j] - X[i];
         l[0] += k.s[0] * L[0];
         l[1] += k.s[1] * L[1];
         l[2] += k.s[2] * L[2];
         const double d2 = l.squaredNorm();
-        const double rs = R[i] + R[j];
-        if (!active[c] && d2 >= rs * rs) return;
+        const double ri = R[i], rj = R[j];
+        const double rs = ri + rj;
+        const bool was_active = A[c] != 0;
+        if (!was_active && d2 >= rs * rs) return;
         const double d = std::sqrt(d2);
-        const Vec3 n = l * (1.0 / d);
+        const double inv_d = 1.0 / d;
+        const Vec3 n = l * inv_d;
         const double dn = rs - d;
-        const double fn = normal_force(kn[c], dn);
-        const double rmin = std::min(R[i], R[j]);
+        const double knc = KN[c];
+        const double fn = normal_force(knc, dn);
+        const double rmin = std::min(ri, rj);
         const double S = coh > 0 ? coh * rmin * rmin : 0.0;
         if (dn <= 0 && !(coh > 0 && fn >= -S)) {
-          active[c] = 0;
-          shear[c].setZero();
-          roll[c].setZero();
+          A[c] = 0;
+          SH[c].setZero();
+          RO[c].setZero();
           return;
         }
-        if (!active[c]) {
-          active[c] = 1;
-          shear[c].setZero();
-          roll[c].setZero();
+        Vec3 fs, mr;
+        if (was_active) {
+          fs = SH[c];
+          mr = RO[c];
+        } else {
+          A[c] = 1;
+          fs.setZero();
+          mr.setZero();
         }
-        const double a1 = R[i] - 0.5 * dn, a2 = R[j] - 0.5 * dn;
-        const Vec3 vc = V[j] - V[i] + er.cwiseProduct(l) - (a1 * W[i] + a2 * W[j]).cross(n);
+        const double a1 = ri - 0.5 * dn, a2 = rj - 0.5 * dn;
+        const Vec3 wi = W[i], wj = W[j];
+        const Vec3 vc = V[j] - V[i] + er.cwiseProduct(l) - (a1 * wi + a2 * wj).cross(n);
         const double fcap = std::max(fn + S, 0.0);
-        Vec3 fs = shear[c];
-        update_shear_force(fs, n, vc * dt, ratio * kn[c], fcap, tphi);
-        Vec3 mr = roll[c];
-        update_rolling_moment(mr, n, (W[j] - W[i]) * dt, kr[c], fcap, eta, rmin);
-        shear[c] = fs;
-        roll[c] = mr;
+        update_shear_force(fs, n, vc * dt, ratio * knc, fcap, tphi);
+        update_rolling_moment(mr, n, (wj - wi) * dt, KR[c], fcap, eta, rmin);
+        SH[c] = fs;
+        RO[c] = mr;
         const Vec3 f = fs - fn * n;
-        f1[c] = f;
+        F1[c] = f;
         const Vec3 nxf = n.cross(fs);
         const Vec3 tq1 = a1 * nxf + mr;
-        t2[c] = a2 * nxf - mr;
+        const Vec3 tq2 = a2 * nxf - mr;
         if (sig) {
-          add_stress(f, l, kn[c], *sig, *bs);
-          accF[i - base] += f;
-          accT[i - base] += tq1;
+          add_stress(f, l, knc, inv_d * inv_d, *sig, *bs);
+          AF[i] += f;
+          AT[i] += tq1;
+          AF[j] -= f;
+          AT[j] += tq2;
         } else {
-          branch[c] = l;
-          t1[c] = tq1;
+          BR[c] = l;
+          ID2[c] = inv_d * inv_d;
+          T1[c] = tq1;
+          T2[c] = tq2;
         }
-        const double ratio_ov = dn / rmin;
-        if (ratio_ov > mymax || !(ratio_ov == ratio_ov)) { mymax = ratio_ov == ratio_ov ? ratio_ov : kInf; myarg = c; }
+        if (!(dn <= thr_lo * rmin)) {
+          const double ratio_ov = dn / rmin;
+          if (ratio_ov > mymax || !(ratio_ov == ratio_ov)) { mymax = ratio_ov == ratio_ov ? ratio_ov : kInf; myarg = c; }
+        }
     };
 
-    auto gather_block = [&](long b, BlockSums& bs, const Vec3* accF, const Vec3* accT)
-        __attribute__((always_inline)) {
+    auto integrate_block = [&](long b, BlockSums& bs) __attribute__((always_inline)) {
       const size_t pend = std::min(n, static_cast<size_t>((b + 1) * kBlock));
       for (size_t p = static_cast<size_t>(b * kBlock); p < pend; ++p) {
-        Vec3 F = Vec3::Zero(), T = Vec3::Zero(), Fext = Vec3::Zero();
+        Vec3 F = AF[p], T = AT[p], Fext = Vec3::Zero();
+        AF[p].setZero();
+        AT[p].setZero();
         if (E) {
           Fext = (*E)[p];
           if (ext_remove_mean) Fext -= P.mass[p] * ext_mean_acc;
-          F = Fext;
+          F += Fext;
         }
-        for (int32_t e = adj_start[p]; e < adj_start[p + 1]; ++e) {
-          const int32_t c = adj[e];
-          if (!active[c]) continue;
-          F -= f1[c];
-          T += t2[c];
-        }
-        F += accF[p - b * kBlock];
-        T += accT[p - b * kBlock];
         resultant[p] = F;
         // leapfrog with Cundall local damping
         Vec3 a = F * inv_mass[p];
@@ -536,29 +567,37 @@ class DemEngineImpl {
       long myarg = -1;
       if (T > 1) {
         for (int32_t p = p0; p < p1; ++p)
-          for (int32_t c = first_pair[p + 1] - 1; c >= first_pair[p] && key[c].i2 >= p1; --c)
-            force(c, mymax, myarg, nullptr, nullptr, nullptr, nullptr, 0);
+          for (int32_t c = FP[p + 1] - 1; c >= FP[p] && K[c].i2 >= p1; --c)
+            force(c, mymax, myarg, nullptr, nullptr);
 #pragma omp barrier
+        // contributions of earlier ranges' pairs to this range come first in pair-key order
+        if (p0 > 0) {
+          for (int32_t p = p0; p < p1; ++p)
+            for (int32_t e = AS[p]; e < AS[p + 1]; ++e) {
+              const int32_t c = AD[e];
+              if (K[c].i1 >= p0) break;
+              if (!A[c]) continue;
+              AF[p] -= F1[c];
+              AT[p] += T2[c];
+            }
+        }
       }
       for (long b = b0; b < b1; ++b) {
         const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
-        const int32_t c1 = first_pair[q1];
+        const int32_t c1 = FP[q1];
         BlockSums bs{};
         bs.bad_slot = -1;
         Mat3 sig = Mat3::Zero();
-        Vec3 accF[kBlock], accT[kBlock];
-        for (size_t q = 0; q < q1 - q0; ++q) { accF[q].setZero(); accT[q].setZero(); }
-        const int32_t base = static_cast<int32_t>(q0);
-        for (int32_t c = first_pair[q0]; c < c1; ++c) {
-          if (key[c].i2 < p1) {
-            force(c, mymax, myarg, &sig, &bs, accF, accT, base);
-          } else if (active[c]) {  // computed in phase 0
-            add_stress(f1[c], branch[c], kn[c], sig, bs);
-            accF[key[c].i1 - base] += f1[c];
-            accT[key[c].i1 - base] += t1[c];
+        for (int32_t c = FP[q0]; c < c1; ++c) {
+          if (K[c].i2 < p1) {
+            force(c, mymax, myarg, &sig, &bs);
+          } else if (A[c]) {  // computed in phase 0
+            add_stress(F1[c], BR[c], KN[c], ID2[c], sig, bs);
+            AF[K[c].i1] += F1[c];
+            AT[K[c].i1] += T1[c];
           }
         }
-        gather_block(b, bs, accF, accT);
+        integrate_block(b, bs);
         for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
         blocks[b] = bs;
       }
@@ -759,7 +798,7 @@ class DemEngineImpl {
     auto cap = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
     return cap(inv_mass) + cap(inv_inertia) + cap(disp) + cap(wrapd) + cap(key) + cap(active) + cap(shear) +
            cap(roll) + cap(f1) + cap(t1) + cap(t2) + cap(branch) + cap(kn) + cap(kr) + cap(adj_start) + cap(first_pair) +
-           cap(adj) + cap(blocks) + cap(scratch);
+           cap(adj) + cap(blocks) + cap(scratch) + cap(acc_f) + cap(acc_t) + cap(branch_inv_d2);
   }
 };
 

@@ -59,7 +59,9 @@ struct DemParams {
   // contact-independent so dt never jumps. Equals 0.49 sqrt(m_i / Kn_ii) for equal spheres.
   double timestep_safety = 0.5;
   double verlet_skin = 0.3;         // Verlet skin as a fraction of the mean radius
-  double max_overlap_ratio = 0.1;   // blow-up if dn / min(R1, R2) exceeds this
+  // Blow-up if dn / min(R1, R2) exceeds this. 0.3 because force chains in a triaxial test carry
+  // several times the mean force (0.1 stopped real triaxial tests at ~11 % axial strain).
+  double max_overlap_ratio = 0.3;
   // Blow-up if kinetic + elastic energy exceeds this factor times (energy at engine start + work
   // done by the cell deformation and external forces since); checked every 100 steps.
   double max_energy_growth = 10;
