@@ -7,8 +7,10 @@ SHELL := bash
 
 CXX      ?= g++
 # -march=x86-64-v3: AVX2 + FMA, on every x86-64 machine of this kind (about 20 % faster DEM steps,
-# measured with build/bench/bench_dem); `make ARCH=` builds for any x86-64.
-ARCH     ?= -march=x86-64-v3
+# measured with build/bench/bench_dem); `make ARCH=` builds for any x86-64. No FMA contraction:
+# fused and unfused code paths would round differently, and the 1- and 2-thread DEM paths must agree
+# bit for bit.
+ARCH     ?= -march=x86-64-v3 -ffp-contract=off
 OPT      ?= -O3 $(ARCH)
 CXXFLAGS ?= $(OPT) -g -std=c++17 -Wall -Wextra -Wpedantic -Wno-unused-parameter -fopenmp -MMD -MP
 CPPFLAGS += -Ilib -isystem /usr/include/eigen3 -isystem /usr/include/hdf5/serial -isystem /usr/include/suitesparse -DEIGEN_NO_DEBUG

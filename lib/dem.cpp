@@ -440,14 +440,20 @@ class DemEngineImpl {
       bs.contacts++;
       if (need_stiffness) {
         const Vec3 l2 = l.cwiseProduct(l);
-        const double w = k / l2.sum();
+        const double w = k * inv_d2;
         for (int q = 0; q < 3; ++q) bs.stiff[q] += w * l2[q] * l2[q];
       }
     };
 
-    // sig == nullptr: phase 0 (store branch, force and torques for later); else add the stress
-    // contribution and accumulate force/torque on both particles directly.
-    auto force = [&](long c, double& mymax, long& myarg, Mat3* sig, BlockSums* bs) __attribute__((always_inline)) {
+    // The contact law of pair c (state updates: active flag, shear, roll, f1). Deliberately NOT
+    // inlined: phase 0 and phase 1 call the same machine code, so a pair gives bitwise the same
+    // result whichever phase (thread count) computes it (inlined copies may contract a*b+c into
+    // FMAs differently). Returns false if the pair is not a contact.
+    struct PairOut {
+      Vec3 f, tq1, tq2, l;
+      double inv_d2, kn, dn, rmin;
+    };
+    auto contact = [&](long c, PairOut& o) __attribute__((noinline)) -> bool {
         const PairKey k = K[c];
         const int32_t i = k.i1, j = k.i2;
         Vec3 l = X[j] - X[i];
@@ -458,7 +464,7 @@ class DemEngineImpl {
         const double ri = R[i], rj = R[j];
         const double rs = ri + rj;
         const bool was_active = A[c] != 0;
-        if (!was_active && d2 >= rs * rs) return;
+        if (!was_active && d2 >= rs * rs) return false;
         const double d = std::sqrt(d2);
         const double inv_d = 1.0 / d;
         const Vec3 n = l * inv_d;
@@ -471,7 +477,7 @@ class DemEngineImpl {
           A[c] = 0;
           SH[c].setZero();
           RO[c].setZero();
-          return;
+          return false;
         }
         Vec3 fs, mr;
         if (was_active) {
@@ -493,22 +499,47 @@ class DemEngineImpl {
         const Vec3 f = fs - fn * n;
         F1[c] = f;
         const Vec3 nxf = n.cross(fs);
-        const Vec3 tq1 = a1 * nxf + mr;
-        const Vec3 tq2 = a2 * nxf - mr;
-        if (sig) {
-          add_stress(f, l, knc, inv_d * inv_d, *sig, *bs);
-          AF[i] += f;
-          AT[i] += tq1;
-          AF[j] -= f;
-          AT[j] += tq2;
-        } else {
-          BR[c] = l;
-          ID2[c] = inv_d * inv_d;
-          T1[c] = tq1;
-          T2[c] = tq2;
+        o.f = f;
+        o.tq1 = a1 * nxf + mr;
+        o.tq2 = a2 * nxf - mr;
+        o.l = l;
+        o.inv_d2 = inv_d * inv_d;
+        o.kn = knc;
+        o.dn = dn;
+        o.rmin = rmin;
+        return true;
+    };
+
+    // sig == nullptr: phase 0 (store branch, force and torques for later); else add the stress
+    // contribution and accumulate force/torque on both particles directly.
+    auto force = [&](long c, double& mymax, long& myarg, Mat3* sig, BlockSums* bs) __attribute__((always_inline)) {
+        // quick rejection of separated candidate pairs (conservative: contact() decides exactly)
+        if (!A[c]) {
+          const PairKey k = K[c];
+          Vec3 l = X[k.i2] - X[k.i1];
+          l[0] += k.s[0] * L[0];
+          l[1] += k.s[1] * L[1];
+          l[2] += k.s[2] * L[2];
+          const double rs = R[k.i1] + R[k.i2];
+          if (l.squaredNorm() > rs * rs * (1 + 1e-9)) return;
         }
-        if (!(dn <= thr_lo * rmin)) {
-          const double ratio_ov = dn / rmin;
+        PairOut o;
+        if (!contact(c, o)) return;
+        if (sig) {
+          const int32_t i = K[c].i1, j = K[c].i2;
+          add_stress(o.f, o.l, o.kn, o.inv_d2, *sig, *bs);
+          AF[i] += o.f;
+          AT[i] += o.tq1;
+          AF[j] -= o.f;
+          AT[j] += o.tq2;
+        } else {
+          BR[c] = o.l;
+          ID2[c] = o.inv_d2;
+          T1[c] = o.tq1;
+          T2[c] = o.tq2;
+        }
+        if (!(o.dn <= thr_lo * o.rmin)) {
+          const double ratio_ov = o.dn / o.rmin;
           if (ratio_ov > mymax || !(ratio_ov == ratio_ov)) { mymax = ratio_ov == ratio_ov ? ratio_ov : kInf; myarg = c; }
         }
     };
