@@ -33,7 +33,7 @@ BENCH_BIN := $(BENCH_SRC:tests/bench/%.cpp=$(BUILD)/bench/%)
 LIBA := $(BUILD)/libsuffusion.a
 DEPS_STAMP := $(BUILD)/.deps-ok
 
-.PHONY: all deps test unit-test bench clean default
+.PHONY: all deps test unit-test bench clean default paper
 all: $(TOOLS)
 
 deps: $(DEPS_STAMP)
@@ -95,6 +95,17 @@ default: $(TOOLS)
 	  STATES="$(RUNDIR)/compress.h5 $$(ls $(RUNDIR)/g*/final.h5 | sort -V | tail -1)"
 	bash pipelines/report.sh $(EXP) $(RUNDIR)
 	@echo "default experiment done: read $(RUNDIR)/report.md (tables and plots)"
+
+# The paper's experiment at its scale (data/paper: 10,000 particles, schedule to i = 5), the loose
+# reference LS, triaxial tests on the virgin, eroded (both groups) and LS samples, and the report.
+PAPER_TRIAXIAL_GRADIENTS ?= 0.40 1.00 1.60 2.40 3.00 4.00 5.00
+paper: $(TOOLS)
+	$(MAKE) -f pipelines/suffusion.mk EXP=data/paper OUT=runs/paper suffusion method-figures
+	$(MAKE) -f pipelines/loose.mk EXP=data/paper OUT=runs/paper REF_STATE=runs/paper/g1.00/final.h5
+	$(MAKE) -j2 -f pipelines/triaxial.mk EXP=data/paper SUFFUSION_OUT=runs/paper \
+	  STATES="runs/paper/compress.h5 $(foreach g,$(PAPER_TRIAXIAL_GRADIENTS),runs/paper/g$(g)/final.h5) runs/paper/ls/compress.h5"
+	bash pipelines/report.sh data/paper runs/paper
+	@echo "paper experiment done: read runs/paper/report.md"
 
 clean:
 	rm -rf $(BUILD)/obj $(BUILD)/unit_tests $(BUILD)/bench $(BUILD)/libsuffusion.a bin

@@ -445,15 +445,13 @@ class DemEngineImpl {
       }
     };
 
-    // The contact law of pair c (state updates: active flag, shear, roll, f1). Deliberately NOT
-    // inlined: phase 0 and phase 1 call the same machine code, so a pair gives bitwise the same
-    // result whichever phase (thread count) computes it (inlined copies may contract a*b+c into
-    // FMAs differently). Returns false if the pair is not a contact.
+    // The contact law of pair c (state updates: active flag, shear, roll, f1); false if the pair
+    // is not a contact. Inlined at ONE place only (see the pair loop below).
     struct PairOut {
       Vec3 f, tq1, tq2, l;
       double inv_d2, kn, dn, rmin;
     };
-    auto contact = [&](long c, PairOut& o) __attribute__((noinline)) -> bool {
+    auto contact = [&](long c, PairOut& o) __attribute__((always_inline)) -> bool {
         const PairKey k = K[c];
         const int32_t i = k.i1, j = k.i2;
         Vec3 l = X[j] - X[i];
@@ -510,40 +508,6 @@ class DemEngineImpl {
         return true;
     };
 
-    // sig == nullptr: phase 0 (store branch, force and torques for later); else add the stress
-    // contribution and accumulate force/torque on both particles directly.
-    auto force = [&](long c, double& mymax, long& myarg, Mat3* sig, BlockSums* bs) __attribute__((always_inline)) {
-        // quick rejection of separated candidate pairs (conservative: contact() decides exactly)
-        if (!A[c]) {
-          const PairKey k = K[c];
-          Vec3 l = X[k.i2] - X[k.i1];
-          l[0] += k.s[0] * L[0];
-          l[1] += k.s[1] * L[1];
-          l[2] += k.s[2] * L[2];
-          const double rs = R[k.i1] + R[k.i2];
-          if (l.squaredNorm() > rs * rs * (1 + 1e-9)) return;
-        }
-        PairOut o;
-        if (!contact(c, o)) return;
-        if (sig) {
-          const int32_t i = K[c].i1, j = K[c].i2;
-          add_stress(o.f, o.l, o.kn, o.inv_d2, *sig, *bs);
-          AF[i] += o.f;
-          AT[i] += o.tq1;
-          AF[j] -= o.f;
-          AT[j] += o.tq2;
-        } else {
-          BR[c] = o.l;
-          ID2[c] = o.inv_d2;
-          T1[c] = o.tq1;
-          T2[c] = o.tq2;
-        }
-        if (!(o.dn <= thr_lo * o.rmin)) {
-          const double ratio_ov = o.dn / o.rmin;
-          if (ratio_ov > mymax || !(ratio_ov == ratio_ov)) { mymax = ratio_ov == ratio_ov ? ratio_ov : kInf; myarg = c; }
-        }
-    };
-
     auto integrate_block = [&](long b, BlockSums& bs) __attribute__((always_inline)) {
       const size_t pend = std::min(n, static_cast<size_t>((b + 1) * kBlock));
       for (size_t p = static_cast<size_t>(b * kBlock); p < pend; ++p) {
@@ -596,41 +560,79 @@ class DemEngineImpl {
       const int32_t p1 = static_cast<int32_t>(std::min<size_t>(n, b1 * kBlock));
       double mymax = -1;
       long myarg = -1;
-      if (T > 1) {
-        for (int32_t p = p0; p < p1; ++p)
-          for (int32_t c = FP[p + 1] - 1; c >= FP[p] && K[c].i2 >= p1; --c)
-            force(c, mymax, myarg, nullptr, nullptr);
+      // Phase 0 (several threads only): the pairs reaching into a later range, stored per pair.
+      // Phase 1: the other pairs, block by block, each block integrated once its pairs are done.
+      // Both phases run the SAME loop body (one inlined copy of the contact law; the phase is
+      // hidden from the optimiser so that it cannot split the loop into two differently compiled
+      // copies), so a pair gives bitwise the same result whichever phase computes it.
+      for (int phase = T > 1 ? 0 : 1; phase < 2; ++phase) {
+        if (phase == 1 && T > 1) {
 #pragma omp barrier
-        // contributions of earlier ranges' pairs to this range come first in pair-key order
-        if (p0 > 0) {
-          for (int32_t p = p0; p < p1; ++p)
-            for (int32_t e = AS[p]; e < AS[p + 1]; ++e) {
-              const int32_t c = AD[e];
-              if (K[c].i1 >= p0) break;
-              if (!A[c]) continue;
-              AF[p] -= F1[c];
-              AT[p] += T2[c];
-            }
-        }
-      }
-      for (long b = b0; b < b1; ++b) {
-        const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
-        const int32_t c1 = FP[q1];
-        BlockSums bs{};
-        bs.bad_slot = -1;
-        Mat3 sig = Mat3::Zero();
-        for (int32_t c = FP[q0]; c < c1; ++c) {
-          if (K[c].i2 < p1) {
-            force(c, mymax, myarg, &sig, &bs);
-          } else if (A[c]) {  // computed in phase 0
-            add_stress(F1[c], BR[c], KN[c], ID2[c], sig, bs);
-            AF[K[c].i1] += F1[c];
-            AT[K[c].i1] += T1[c];
+          // contributions of earlier ranges' pairs to this range come first in pair-key order
+          if (p0 > 0) {
+            for (int32_t p = p0; p < p1; ++p)
+              for (int32_t e = AS[p]; e < AS[p + 1]; ++e) {
+                const int32_t c = AD[e];
+                if (K[c].i1 >= p0) break;
+                if (!A[c]) continue;
+                AF[p] -= F1[c];
+                AT[p] += T2[c];
+              }
           }
         }
-        integrate_block(b, bs);
-        for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
-        blocks[b] = bs;
+        for (long b = b0; b < b1; ++b) {
+          const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
+          const int32_t c1 = FP[q1];
+          BlockSums bs{};
+          bs.bad_slot = -1;
+          Mat3 sig = Mat3::Zero();
+          for (int32_t c = FP[q0]; c < c1; ++c) {
+            int ph = phase;
+            asm volatile("" : "+r"(ph));  // opaque: no loop unswitching on the phase
+            const PairKey k = K[c];
+            const bool cross = k.i2 >= p1;
+            if (cross != (ph == 0)) {
+              if (ph == 1 && A[c]) {  // computed in phase 0
+                add_stress(F1[c], BR[c], KN[c], ID2[c], sig, bs);
+                AF[k.i1] += F1[c];
+                AT[k.i1] += T1[c];
+              }
+              continue;
+            }
+            // quick rejection of separated candidates (conservative: contact() decides exactly)
+            if (!A[c]) {
+              Vec3 l = X[k.i2] - X[k.i1];
+              l[0] += k.s[0] * L[0];
+              l[1] += k.s[1] * L[1];
+              l[2] += k.s[2] * L[2];
+              const double rs = R[k.i1] + R[k.i2];
+              if (l.squaredNorm() > rs * rs * (1 + 1e-9)) continue;
+            }
+            PairOut o;
+            if (!contact(c, o)) continue;
+            if (ph == 0) {
+              BR[c] = o.l;
+              ID2[c] = o.inv_d2;
+              T1[c] = o.tq1;
+              T2[c] = o.tq2;
+            } else {
+              add_stress(o.f, o.l, o.kn, o.inv_d2, sig, bs);
+              AF[k.i1] += o.f;
+              AT[k.i1] += o.tq1;
+              AF[k.i2] -= o.f;
+              AT[k.i2] += o.tq2;
+            }
+            if (!(o.dn <= thr_lo * o.rmin)) {
+              const double ratio_ov = o.dn / o.rmin;
+              if (ratio_ov > mymax || !(ratio_ov == ratio_ov)) { mymax = ratio_ov == ratio_ov ? ratio_ov : kInf; myarg = c; }
+            }
+          }
+          if (phase == 1) {
+            integrate_block(b, bs);
+            for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
+            blocks[b] = bs;
+          }
+        }
       }
       tmax[t] = mymax;
       targ[t] = myarg;

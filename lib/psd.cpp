@@ -39,21 +39,47 @@ Psd Psd::read_csv(const std::string& path) {
   std::vector<double> d, f;
   std::string line;
   int lineno = 0;
-  bool header = false;
+  bool header_seen = false;
+  size_t dcol = 0, fcol = 1;  // by default the first two columns
   while (std::getline(in, line)) {
     ++lineno;
     if (line.empty() || line[0] == '#') continue;
-    if (!header) {  // first non-comment line is the header
-      header = true;
-      if (line.find("diameter") != std::string::npos) continue;
-    }
     std::replace(line.begin(), line.end(), ',', ' ');
     std::istringstream ls(line);
+    std::vector<std::string> cells;
+    for (std::string c; ls >> c;) cells.push_back(c);
+    if (!header_seen) {  // the first non-comment line is a header if it names the columns
+      header_seen = true;
+      if (line.find("diameter") != std::string::npos) {
+        for (size_t k = 0; k < cells.size(); ++k) {
+          if (cells[k] == "diameter_m") dcol = k;
+          if (cells[k] == "passing" || cells[k] == "fraction_finer") fcol = k;
+        }
+        continue;
+      }
+    }
     double a, b;
-    if (!(ls >> a >> b))
+    try {
+      if (cells.size() <= std::max(dcol, fcol)) throw 0;
+      size_t pa = 0, pb = 0;
+      a = std::stod(cells[dcol], &pa);
+      b = std::stod(cells[fcol], &pb);
+      if (pa != cells[dcol].size() || pb != cells[fcol].size()) throw 0;
+    } catch (...) {
       throw InputError(path + ": line " + std::to_string(lineno) + ": expected `diameter_m,passing`");
+    }
+    // A measured PSD (e.g. from `analyse psd`) lists every grain: equal diameters merge into one row.
+    if (!d.empty() && a == d.back()) {
+      f.back() = std::max(f.back(), b);
+      continue;
+    }
     d.push_back(a);
     f.push_back(b);
+  }
+  // A measured PSD starts at the mass fraction of its finest grain: passing is 0 just below it.
+  if (!d.empty() && f.front() > 0) {
+    d.insert(d.begin(), d.front() * (1 - 1e-9));
+    f.insert(f.begin(), 0.0);
   }
   return Psd(d, f, path);
 }

@@ -1,5 +1,7 @@
 // Particle size distribution (core): a table of diameter (m) vs mass fraction passing, linear
-// between rows, read from CSV (`diameter_m,passing`, header line, '#' comments). Sampling draws
+// between rows, read from CSV (`diameter_m,passing`, header line, '#' comments; the columns named
+// diameter_m and passing or fraction_finer are used when the header names them, so the output of
+// `analyse --set analyse.what=psd` is a valid table). Sampling draws
 // diameters by NUMBER so that the sample's mass distribution follows the table.
 #pragma once
 #include <cstdint>

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <unistd.h>
+#include <cstdio>
 
 #include "errors.h"
 #include "psd.h"
@@ -63,4 +65,18 @@ TEST(Pack, SameSeedSamePackingAndNoOverlap) {
   EXPECT_NE(c.particles.position[5], a.particles.position[5]);
   // Fines are exactly those finer than D50 = 0.4 mm of the default table.
   for (size_t i = 0; i < P.size(); ++i) EXPECT_EQ(P.fine[i], 2 * P.radius[i] < 4e-4 ? 1 : 0);
+}
+
+TEST(Psd, ReadsNamedColumnsOfAMeasuredPsd) {
+  const std::string path = "/tmp/suff_psd_test_" + std::to_string(::getpid()) + ".csv";
+  {
+    std::ofstream f(path);
+    f << "diameter_m,diameter_mm,fraction_finer\n0.0002,0.2,0.1\n0.0003,0.3,0.5\n0.0003,0.3,0.6\n0.0004,0.4,1\n";
+  }
+  Psd psd = Psd::read_csv(path);
+  std::remove(path.c_str());
+  EXPECT_NEAR(psd.diameter_at(0.6), 3e-4, 1e-12);   // equal diameters merged, the largest passing kept
+  EXPECT_NEAR(psd.diameter_at(0.8), 3.5e-4, 1e-12);
+  EXPECT_LT(psd.min_diameter(), 2e-4);              // a zero-passing row just below the finest grain
+  EXPECT_GT(psd.min_diameter(), 1.999e-4);
 }
