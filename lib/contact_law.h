@@ -43,16 +43,12 @@ inline Vec3 rotate_into_plane(const Vec3& v, const Vec3& n) {
 }
 
 // Scale v down to magnitude cap if it exceeds it (direction kept). Returns true if capped.
-// Branch-free (whether a contact slides is unpredictable, a mispredicted branch costs more than
-// the square root): the factor is 1 (exact) when not capped.
 inline bool cap_magnitude(Vec3& v, double cap) {
   const double m2 = v.squaredNorm();
-  const bool capped = !(m2 <= cap * cap);
-  const double r = __builtin_sqrt(m2);
-  const double s = cap > 0 ? cap / r : 0.0;
-  const double f = capped ? s : 1.0;
-  v *= f;
-  return capped;
+  if (m2 <= cap * cap) return false;
+  if (cap <= 0) { v.setZero(); return true; }
+  v *= cap / std::sqrt(m2);
+  return true;
 }
 
 // Tangential force on particle 1: rotate the stored fs into the plane of n, add Ks * (tangential

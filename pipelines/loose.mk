@@ -16,7 +16,7 @@ EXP  ?= $(ROOT)/data/paper
 OUT  ?= $(ROOT)/runs/$(notdir $(EXP))
 CONFIG := $(EXP)/config.json
 # Temporary cohesion (Pa; tensile strength cohesion * min(R)^2) and friction during compaction.
-LS_COHESION ?= 1e6
+LS_COHESION ?= 1e7
 LS_FRICTION ?= 30
 -include $(EXP)/experiment.mk
 REF_STATE ?= $(OUT)/g1.00/final.h5
