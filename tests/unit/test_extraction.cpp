@@ -15,35 +15,13 @@
 #include "stage_pack.h"
 #include "stage_relax.h"
 #include "stage_transport.h"
+#include "test_sample.h"
 
 using namespace suff;
 
 namespace {
-
-// One compressed sample for the whole file (a few hundred particles at 100 kPa).
-const State& compressed_sample() {
-  static State s = [] {
-    PackParams pp;
-    pp.count = 300;
-    pp.seed = 11;
-    pp.psd = "data/psd_default.csv";
-    DemParams dem;
-    dem.rolling_friction = 0.025;
-    State st = run_pack(pp, dem.density);
-    CompressParams cp;
-    cp.compaction_friction = 18;
-    run_compress(st, dem, ServoParams(), cp, 1);
-    return st;
-  }();
-  return s;
-}
-
-DemParams sample_dem() {
-  DemParams d;
-  d.rolling_friction = 0.025;
-  return d;
-}
-
+const State& compressed_sample() { return suff::testing::compressed_sample(300, 11); }
+DemParams sample_dem() { return suff::testing::test_dem(); }
 }  // namespace
 
 TEST(Detachment, ParticleWithoutContactIsDetachedUnderAnyFluidForce) {

@@ -12,6 +12,7 @@
 #include "stage_compress.h"
 #include "stage_pack.h"
 #include "stage_triaxial.h"
+#include "test_sample.h"
 #include "state_io.h"
 
 using namespace suff;
@@ -72,22 +73,8 @@ TEST(TriaxialFormula, TableCsv) {
 }
 
 namespace {
-State make_small_sample() {
-  PackParams pk;
-  pk.count = 250;
-  pk.seed = 3;
-  pk.psd = "data/psd_default.csv";
-  DemParams dem;
-  dem.rolling_friction = 0.025;
-  State s = run_pack(pk, dem.density);
-  CompressParams cp;
-  cp.compaction_friction = 18;
-  run_compress(s, dem, ServoParams(), cp, 1);
-  return s;
-}
-// made once for the tests of this file (compression is the slow part)
 State small_sample() {
-  static const State s = make_small_sample();
+  static const State s = suff::testing::compressed_sample(250, 3);
   return s;
 }
 }  // namespace
