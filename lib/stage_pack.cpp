@@ -88,6 +88,37 @@ State run_pack(const PackParams& p, double density) {
     P.id[i] = static_cast<int64_t>(i);
     P.fine[i] = 2 * r[i] < d50 ? 1 : 0;
   }
+  // Slots in Morton (Z-curve) order of the positions, so that neighbours sit close in memory (the
+  // DEM and flow loops run over slots); ids follow the slots.
+  {
+    auto spread = [](uint64_t v) {  // 21 bits -> every third bit
+      v &= 0x1fffff;
+      v = (v | v << 32) & 0x1f00000000ffffULL;
+      v = (v | v << 16) & 0x1f0000ff0000ffULL;
+      v = (v | v << 8) & 0x100f00f00f00f00fULL;
+      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+      v = (v | v << 2) & 0x1249249249249249ULL;
+      return v;
+    };
+    std::vector<std::pair<uint64_t, size_t>> code(n);
+    for (size_t i = 0; i < n; ++i) {
+      uint64_t c = 0;
+      for (int a = 0; a < 3; ++a)
+        c |= spread(static_cast<uint64_t>(P.position[i][a] / s.cell.edges[a] * 2097151.0)) << a;
+      code[i] = {c, i};
+    }
+    std::sort(code.begin(), code.end());
+    Particles sorted = P;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t i = code[k].second;
+      sorted.position[k] = P.position[i];
+      sorted.radius[k] = P.radius[i];
+      sorted.mass[k] = P.mass[i];
+      sorted.fine[k] = P.fine[i];
+      sorted.id[k] = static_cast<int64_t>(k);
+    }
+    P = std::move(sorted);
+  }
   double m0 = 0;
   for (size_t i = 0; i < n; ++i)
     if (P.fine[i]) m0 += P.mass[i];

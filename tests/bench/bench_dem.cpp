@@ -1,5 +1,6 @@
 // DEM engine benchmark: ns per particle-step on 1 and 2 threads in a dense 100 kPa packing.
-// Usage: build/bench/bench_dem [N ...]   (default 5000 20000)
+// Usage: build/bench/bench_dem [--state STATE.h5]... [N ...]   (default 5000 20000)
+// --state: a dense packing made by the tools (bin/pack + bin/compress); `make bench` uses these.
 // The packing (N spheres, PSD linear by mass between d = 0.15 mm and 3d, isotropic compression to
 // 100 kPa with friction 0) is prepared once and cached in build/bench_dem_<N>.bin; N = 4 M with
 // M >= 5000 is made by tiling the packing of M spheres 2 x 2 x 1 (periodic copies).
@@ -14,6 +15,7 @@
 
 #include "dem.h"
 #include "dem_sample.h"
+#include "state_io.h"
 
 using namespace suff;
 
@@ -163,12 +165,23 @@ Result time_it(const State& s0, int threads, int64_t k) {
 
 int main(int argc, char** argv) {
   std::vector<size_t> ns;
-  for (int i = 1; i < argc; ++i) ns.push_back(std::strtoul(argv[i], nullptr, 10));
-  if (ns.empty()) ns = {5000, 20000};
+  std::vector<std::string> states;  // --state FILE: a packing made by the tools (make bench)
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--state" && i + 1 < argc) states.push_back(argv[++i]);
+    else ns.push_back(std::strtoul(argv[i], nullptr, 10));
+  }
+  if (ns.empty() && states.empty()) ns = {5000, 20000};
+  std::vector<State> inputs;
+  for (const auto& f : states) {
+    inputs.push_back(read_state(f));
+    std::printf("N=%zu: packing read from %s (porosity %.3f, made by the tools)\n", inputs.back().particles.size(),
+                f.c_str(), inputs.back().compute_porosity());
+  }
+  for (size_t n : ns) inputs.push_back(prepare(n));
   std::printf("%8s %12s %12s %8s %10s %10s %14s\n", "N", "ns/p-step 1t", "ns/p-step 2t", "speedup",
               "contacts/p", "bytes/p", "RSS kB");
-  for (size_t n : ns) {
-    const State s = prepare(n);
+  for (const State& s : inputs) {
+    const size_t n = s.particles.size();
     const int64_t k = std::max<int64_t>(200, static_cast<int64_t>(1e7 / n));
     Result r1 = time_it(s, 1, k);
     Result r2 = std::getenv("BENCH_ONE_THREAD") ? r1 : time_it(s, 2, k);
