@@ -4,15 +4,8 @@
 #   make -f pipelines/loose.mk EXP=data/paper REF_STATE=runs/paper/g1.00/final.h5 [OUT=runs/paper]
 #
 # Gives $(OUT)/ls/psd.csv (the PSD of REF_STATE by mass), $(OUT)/ls/pack.h5, $(OUT)/ls/compress.h5.
-SHELL := bash
-.SHELLFLAGS := -eu -o pipefail -c
-.DELETE_ON_ERROR:
-.SECONDARY:
-.SUFFIXES:
-PIPE_DIR := $(dir $(lastword $(MAKEFILE_LIST)))
-ROOT := $(abspath $(PIPE_DIR)/..)
-BIN  ?= $(ROOT)/bin
-EXP  ?= $(ROOT)/data/paper
+EXP ?= $(abspath $(dir $(lastword $(MAKEFILE_LIST)))../data/paper)
+include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
 OUT  ?= $(ROOT)/runs/$(notdir $(EXP))
 CONFIG := $(EXP)/config.json
 # Temporary cohesion (Pa; tensile strength cohesion * min(R)^2) and friction during compaction.

@@ -15,16 +15,7 @@
 # killed run resumes at the first missing state, `make -n` prints the commands of the next
 # repetition it cannot yet decide beyond, and `make -j` runs independent branches together (the
 # method figures' cases, the triaxial tests of pipelines/triaxial.mk).
-SHELL := bash
-.SHELLFLAGS := -eu -o pipefail -c
-.DELETE_ON_ERROR:
-.SECONDARY:
-.SUFFIXES:
-
-PIPE_DIR := $(dir $(lastword $(MAKEFILE_LIST)))
-ROOT := $(abspath $(PIPE_DIR)/..)
-BIN  ?= $(ROOT)/bin
-EXP  ?= $(ROOT)/data/default
+include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
 OUT  ?= $(ROOT)/runs/$(notdir $(EXP))
 CONFIG := $(EXP)/config.json
 # THREADS empty: each tool chooses (all cores for large samples, 1 for small ones).

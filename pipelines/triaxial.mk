@@ -12,16 +12,7 @@
 # Outputs: $(OUT)/curves.csv + curves_stress_ratio.png, curves_volumetric_strain.png (Fig. 11),
 #   $(OUT)/strength.csv + strength_friction_angle.png (Fig. 12), strength_porosity.png (Fig. 13).
 # Consumes the outputs of pipelines/suffusion.mk and nothing else of it.
-SHELL := bash
-.SHELLFLAGS := -eu -o pipefail -c
-.DELETE_ON_ERROR:
-.SECONDARY:
-.SUFFIXES:
-
-PIPE_DIR := $(dir $(lastword $(MAKEFILE_LIST)))
-ROOT := $(abspath $(PIPE_DIR)/..)
-BIN  ?= $(ROOT)/bin
-EXP  ?= $(ROOT)/data/default
+include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
 CONFIG ?= $(EXP)/config.json
 SUFFUSION_OUT ?= $(ROOT)/runs/$(notdir $(EXP))
 STATES ?= $(SUFFUSION_OUT)/compress.h5 $(sort $(wildcard $(SUFFUSION_OUT)/g*/final.h5))
