@@ -40,4 +40,9 @@ done
 sha=$(sha256sum pack.h5)
 $BIN/flow --in pack.h5 --out flow.h5 --set gradient=1 --quiet
 [ "$sha" = "$(sha256sum pack.h5)" ] || fail "flow modified its input"
+# The pore-network export: one value per throat and per pore.
+$BIN/flow --in pack.h5 --out net.h5 --set gradient=1 --set flow.export_network=true --quiet
+nt=$(value net.h5 throats); np=$(value net.h5 pores)
+h5ls net.h5/observables/throat_conductance/value | grep -q "{$nt}" || fail "throat export has not $nt rows"
+h5ls net.h5/observables/pore_pressure/value | grep -q "{$np}" || fail "pore export has not $np rows"
 echo "bad input: all refused as documented"
