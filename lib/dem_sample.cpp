@@ -6,12 +6,9 @@
 #include <utility>
 
 #include "errors.h"
+#include "psd.h"  // uniform01
 
 namespace suff {
-
-namespace {
-double uniform01(std::mt19937_64& g) { return (g() >> 11) * (1.0 / 9007199254740992.0); }
-}  // namespace
 
 State random_loose_packing(size_t n, double dmin, double dmax, double solid_fraction, uint64_t seed,
                            double density) {

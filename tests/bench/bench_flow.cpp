@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "flow_solver.h"
+#include "stage_flow.h"  // kozeny_carman
 #include "state_io.h"
 #include "triangulation.h"
 
@@ -83,7 +84,7 @@ void run(const std::string& label, const std::vector<Vec3>& x, const std::vector
     dsum += 2 * q;
   }
   const double n = 1 - vs / L.prod(), d = dsum / r.size();
-  const double kc = d * d * n * n * n / (180 * (1 - n) * (1 - n));
+  const double kc = kozeny_carman(d, n);
   const FlowTimings& t = best.timings;
   Vec3 expected = -best.pressure_gradient * L.prod();
   if (std::getenv("SUFF_COND")) {
