@@ -1,4 +1,4 @@
-// Constriction sizes (flow/transport layer, model.md §3 item 3).
+// Constriction sizes (flow/transport layer, lib/MODEL.md §4.3).
 //
 // The constriction radius of a facet (three spheres with centres c_k and radii r_k) is the radius of
 // the largest circle of the facet plane whose centre lies in the triangle (c_0, c_1, c_2) and which

@@ -1,6 +1,6 @@
 // Contact law pieces (dem layer), each small and testable by hand: stiffnesses, normal force,
 // rotation of history into the new contact plane, incremental tangential force with Coulomb cap,
-// incremental rolling moment with its cap. model.md section 1. Sign conventions: see dem.h.
+// incremental rolling moment with its cap. lib/MODEL.md §1. Sign conventions: see dem.h.
 #pragma once
 #include <Eigen/Geometry>
 #include <cmath>

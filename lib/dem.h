@@ -1,7 +1,7 @@
 // DEM engine (dem layer): spheres in a periodic orthorhombic cell with homogeneous diagonal
 // deformation, linear contact law with Coulomb slip and rolling resistance (contact_law.h),
 // leapfrog integration with Cundall local damping, Love-Weber stress, unbalanced force and a
-// per-axis stress/strain-rate servo. See /work/shared/design/model.md section 1.
+// per-axis stress/strain-rate servo. See lib/MODEL.md §1.
 //
 // Ownership: the engine works IN PLACE on the State given to its constructor (positions,
 // velocities, cell, servo, time, step, time_step are updated every step). Contact history lives in
@@ -30,7 +30,7 @@
 //  - Contact c between slots i1 < i2; shift s: branch l = x2 + s*L - x1; normal n = l/|l|.
 //  - Force on particle 1: F1 = -Kn dn n + Fs; particle 2 gets -F1.
 //  - Fs is incremented by +Ks dUs where dUs is the tangential displacement of 2's contact point
-//    relative to 1's (equivalently Fs -= Ks dUs with dUs of 1 relative to 2, model.md's form).
+//    relative to 1's (equivalently Fs -= Ks dUs with dUs of 1 relative to 2, paper eq. 2's form).
 //  - Mr is the rolling moment on particle 1 (particle 2 gets -Mr), incremented by +Kr dTheta with
 //    dTheta the part of (w2 - w1) dt normal to n (it opposes the relative rolling of 1 on 2).
 //  - Twisting moment on particle 1 = mt n (particle 2 gets -mt n), mt incremented by
@@ -56,7 +56,7 @@ struct DemParams {
   double friction_angle = 30;       // degrees, Coulomb contact friction
   double rolling_friction = 0.3;    // eta_r: |Mr| <= |Fn| eta_r min(R1, R2)
   double rolling_stiffness = 1;     // alpha_r: Kr = alpha_r Ks R1 R2
-  // alpha_tw: twisting stiffness Ktw = alpha_tw Ks R1 R2 (0 = no twisting moment, model.md's law;
+  // alpha_tw: twisting stiffness Ktw = alpha_tw Ks R1 R2 (0 = no twisting moment, the paper's law;
   // YADE's CohFrictMat default is 2, elastic and uncapped).
   double twisting_stiffness = 0;
   // eta_tw: |Mt| <= |Fn| eta_tw min(R1, R2); negative = no cap (purely elastic twist).
@@ -179,7 +179,7 @@ class DemEngine {
 // Set mass = density * 4/3 pi R^3 for every particle.
 void assign_masses(Particles& p, double density);
 
-// Time step of model.md: safety * min_i R_i sqrt(rho_i / E), rho_i from the particle's mass.
+// Time step (lib/MODEL.md §1.9): safety * min_i R_i sqrt(rho_i / E), rho_i from the particle's mass.
 double critical_time_step(const Particles& p, const DemParams& params);
 
 }  // namespace suff

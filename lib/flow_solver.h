@@ -1,4 +1,4 @@
-// PFV flow solve in the periodic cell (flow layer, model.md §2): pressure field, fluid forces and
+// PFV flow solve in the periodic cell (flow layer, lib/MODEL.md §3): pressure field, fluid forces and
 // permeability for a static packing under a macroscopic hydraulic gradient.
 //
 // Pressure = periodic part + grad_p . x. With `direction` = "downward" the flow goes toward -axis,

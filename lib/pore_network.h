@@ -2,7 +2,7 @@
 // triangulation, throats = their shared facets, each throat stored once. All throat geometry is
 // computed once here and reused for conductances, fluid forces and constriction sizes.
 //
-// Geometry (model.md §2):
+// Geometry (lib/MODEL.md §3):
 // - pore centre c_i = power centre of the tetrahedron (in the frame of the real tetrahedron, whose
 //   vertex barycentre lies in [0, L)^3; c_i itself may lie slightly outside);
 // - throat length l = |c_i - c_j'| (c_j' = centre of the neighbour image), raised to at least

@@ -1,4 +1,4 @@
-// `flow` stage (paper §2.2, model.md §2): one PFV solve on the static packing for the hydraulic
+// `flow` stage (paper §2.2, lib/MODEL.md §3): one PFV solve on the static packing for the hydraulic
 // gradient flow.gradient; stores the fluid force of every particle (/particles/soil/fluid_force),
 // the permeability and a pore-network summary as observables, and, when flow.export_network is
 // set, the pore network itself (see SCHEMA.md) so that it can be inspected or exported.

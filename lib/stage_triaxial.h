@@ -1,4 +1,4 @@
-// `triaxial` stage (paper §5, model.md §4): drained triaxial compression of any state. The two
+// `triaxial` stage (paper §5, lib/MODEL.md §5): drained triaxial compression of any state. The two
 // lateral axes are held at the confining pressure p0 by the stress servo; the axial cell edge is
 // shortened at a constant strain rate chosen from a target inertial number
 // I = rate * d50 * sqrt(rho / p0) (d50 by mass of the current particles), up to an axial strain.

@@ -1,4 +1,4 @@
-# Calibration grid (issue 5, model.md §6-7): for every pair (compaction friction CF, rolling
+# Calibration grid (issue 5, lib/MODEL.md §7-8): for every pair (compaction friction CF, rolling
 # friction ETA) one sample is packed, compressed to p0 with friction CF during compaction, and
 # sheared in a drained triaxial test; the table lists porosity, rattler share of the fines' mass,
 # Zm, peak friction angle and large-strain q/p against the paper's targets (37.5 deg, 1.2, 38 %).

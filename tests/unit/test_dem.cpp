@@ -459,7 +459,7 @@ TEST(DemLaw, RollingMomentOpposesRelativeRotation) {
 
 TEST(DemLaw, TwistingMomentOpposesRelativeTwist) {
   // Particle 1 spins about the contact normal (x): with alpha_tw = 2 it gets -Ktw w dt n after one
-  // step and particle 2 the opposite; with the default alpha_tw = 0 nothing (model.md's law).
+  // step and particle 2 the opposite; with the default alpha_tw = 0 nothing (the paper's law).
   const double r = 1e-4, dn = 1e-6, w0 = 1.0;
   DemParams p = no_damping();
   p.friction_angle = 0;
@@ -518,7 +518,7 @@ TEST(DemRestart, TwistingHistorySplitRunBitwiseEqual) {
   double mx = 0;
   for (double m : one.contacts.twisting_moment) mx = std::max(mx, std::abs(m));
   EXPECT_GT(mx, 0.0);  // the history is really exercised
-  // without a twisting stiffness the law is model.md's: no twisting moments are kept
+  // without a twisting stiffness the law is the paper's: no twisting moments are kept
   const State plain = run_steps(s0, 300, 1);
   for (double m : plain.contacts.twisting_moment) EXPECT_EQ(m, 0.0);
   // switching the twist off drops the history (it would otherwise be written back stale)

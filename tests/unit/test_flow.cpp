@@ -1,4 +1,4 @@
-// PFV flow solver: the exact checks of model.md §2 and robustness cases.
+// PFV flow solver: the exact checks of lib/MODEL.md §3.9 and robustness cases.
 #include <gtest/gtest.h>
 
 #include <cmath>
