@@ -77,11 +77,20 @@ ExtractionRow extraction_row(const State& s) {
   return r;
 }
 
+const std::vector<std::string>& extraction_table_columns() {
+  static const std::vector<std::string> c = {
+      "step",           "gradient",        "repetition",      "Md_over_M0",   "Me_step_over_M0",
+      "Mea_step_over_M0", "Md_cum_over_M0", "Me_cum_over_M0", "Mea_cum_over_M0", "eroded_count",
+      "porosity",       "volumetric_strain", "Dc_m",          "permeability_m2", "cycles"};
+  return c;
+}
+
 std::string extraction_table_csv(const std::vector<ExtractionRow>& rows) {
   std::ostringstream o;
   o.precision(10);
-  o << "step,gradient,repetition,Md_over_M0,Me_step_over_M0,Mea_step_over_M0,Md_cum_over_M0,Me_cum_over_M0,"
-       "Mea_cum_over_M0,eroded_count,porosity,volumetric_strain,Dc_m,permeability_m2,cycles\n";
+  const auto& cols = extraction_table_columns();
+  for (size_t k = 0; k < cols.size(); ++k) o << (k ? "," : "") << cols[k];
+  o << "\n";
   double md_cum = 0;
   for (const auto& r : rows) {
     md_cum += r.detached_ratio;

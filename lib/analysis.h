@@ -31,6 +31,8 @@ struct ExtractionRow {
   int64_t eroded_count_step = 0;
 };
 ExtractionRow extraction_row(const State& s);
+// The columns of the summary table, in order (summary.csv: an interface that outside checks read).
+const std::vector<std::string>& extraction_table_columns();
 std::string extraction_table_csv(const std::vector<ExtractionRow>& rows);
 
 // Mechanical coordination number Zm = (2 Nc - N1) / (Np - N0 - N1) (paper eq. 9).

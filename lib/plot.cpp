@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "csv_table.h"
 #include "errors.h"
 
 namespace suff {
@@ -24,9 +25,21 @@ std::string quote(const std::string& s) {
 const char* const kColours[] = {"#9400d3", "#009e73", "#56b4e9", "#e69f00", "#f0e442", "#0072b2",
                                 "#e51e10", "#000000", "#cc79a7", "#8c564b", "#7f7f7f", "#17becf"};
 constexpr size_t kNColours = sizeof kColours / sizeof kColours[0];
+
+// 1-based gnuplot column of `name` in the header of `csv`.
+size_t column_number(const std::string& csv, const std::string& name) {
+  const auto h = csv_header(csv);
+  for (size_t k = 0; k < h.size(); ++k)
+    if (h[k] == name) return k + 1;
+  std::string all;
+  for (const auto& c : h) all += (all.empty() ? "" : ", ") + c;
+  throw InputError("plot: " + csv + " has no column " + name + " (columns: " + all + ")");
+}
 }  // namespace
 
 void plot_png(const std::string& png, const PlotSpec& spec) {
+  std::vector<std::pair<size_t, size_t>> cols;  // resolved before anything is written
+  for (const auto& s : spec.series) cols.emplace_back(column_number(s.csv, s.x), column_number(s.csv, s.y));
   const std::string tmp = png + ".tmp." + std::to_string(::getpid()) + ".png";
   std::ostringstream g;
   g << "set terminal pngcairo size 900,600 noenhanced font ',11'\n"
@@ -43,7 +56,7 @@ void plot_png(const std::string& png, const PlotSpec& spec) {
     // a style that sets its own colour or dash pattern (e.g. a marker line) keeps them
     const bool own_colour = s.style.find("lc ") != std::string::npos;
     const bool own_dash = s.style.find("dt ") != std::string::npos;
-    g << (k ? ", " : "") << quote(s.csv) << " using " << s.x_column << ":" << s.y_column << " with " << s.style
+    g << (k ? ", " : "") << quote(s.csv) << " using " << cols[k].first << ":" << cols[k].second << " with " << s.style
       << " lw 2";
     if (!own_colour) g << " lc rgb " << quote(kColours[k % kNColours]);
     if (!own_dash) g << " dt " << (k / kNColours + 1);
