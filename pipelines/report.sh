@@ -88,8 +88,9 @@ out=$RUN/report.md
   echo
   echo "Made by \`pipelines/report.sh\` on $(date -u +%Y-%m-%d) from commit $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown);"
   echo "config: \`$EXP/config.json\`; every number below is read from the states and tables in \`$RUN/\`."
-  echo "The paper is \`shared/papers/suffusion-dem-pfv.txt\`; its reported values are summarised in"
-  echo "\`shared/design/model.md\` §6. Figures 2 and 3 (the method) come first, then 5 to 15."
+  echo "The paper is Aboul Hosn, Sibille, Benahmed & Chareyre, \"A discrete numerical model involving a"
+  echo "partially fluid-solid coupling to describe suffusion effects in soils\"; the model is \`lib/MODEL.md\`."
+  echo "Figures 2 and 3 (the method) come first, then 5 to 15."
   echo
   echo "## The sample at the isotropic state (p0 = 100 kPa)"
   echo
