@@ -1,5 +1,6 @@
 // analyse modules of the extraction procedure: one scalar, the suffusion summary table, the method
 // figures (paper Figs. 2 and 3) and the critical gradients of eq. 8.
+#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -34,9 +35,28 @@ void run_value(const AnalyseJob& j) {
   write_text_atomic(j.out, value_of(read_state(j.inputs[0]), j.p.key, j.inputs[0]));
 }
 
+// The detach state of the extraction that `relaxed` (.../xNN_relax.h5) ends: .../xNN_detach.h5.
+std::string detach_state_of(const std::string& relaxed) {
+  const std::string tail = "_relax.h5";
+  if (relaxed.size() < tail.size() || relaxed.compare(relaxed.size() - tail.size(), tail.size(), tail) != 0)
+    throw InputError(relaxed + ": extraction_table takes relax states named <prefix>_relax.h5 (their detach "
+                     "state <prefix>_detach.h5 gives the detached ids)");
+  const std::string d = relaxed.substr(0, relaxed.size() - tail.size()) + "_detach.h5";
+  if (!std::ifstream(d)) throw InputError(relaxed + ": no detach state " + d + " beside it (Md_cum_over_M0 needs its ids)");
+  return d;
+}
+
 void run_extraction_table(const AnalyseJob& j) {
   std::vector<ExtractionRow> rows;
-  for (const auto& in : j.inputs) rows.push_back(extraction_row(read_state(in)));
+  for (const auto& in : j.inputs) {
+    const std::string d = detach_state_of(in);
+    const State detached = read_state(d);
+    try {
+      rows.push_back(extraction_row(read_state(in), &detached));
+    } catch (const InputError& e) {
+      throw InputError(in + " / " + d + ": " + e.what());
+    }
+  }
   write_text_atomic(j.out, extraction_table_csv(rows));
   if (!j.plotting()) return;
   const std::string& out = j.out;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include "errors.h"
@@ -50,10 +51,21 @@ std::vector<double> detachment_ratio(const State& s) {
   return q;
 }
 
-ExtractionRow extraction_row(const State& s) {
+ExtractionRow extraction_row(const State& s, const State* detached) {
   const double m0 = scalar_or(s, "fines_mass_initial", 0);
   if (!(m0 > 0)) throw InputError("state has no /observables/fines_mass_initial (not made by pack)");
   ExtractionRow r;
+  r.m0 = m0;
+  if (detached) {
+    const auto& P = detached->particles;
+    if (P.detached.size() != P.size()) throw InputError("detach state has no /particles/soil/detached");
+    for (size_t i = 0; i < P.size(); ++i)
+      if (P.detached[i]) {
+        r.detached_ids.push_back(P.id[i]);
+        r.detached_masses.push_back(P.mass[i]);
+      }
+    r.detached_known = true;
+  }
   r.gradient = scalar_or(s, "gradient", 0);
   r.step = static_cast<int>(scalar_or(s, "extraction_step", 0));
   r.repetition = static_cast<int>(scalar_or(s, "extraction_repetition", 0));
@@ -91,9 +103,16 @@ std::string extraction_table_csv(const std::vector<ExtractionRow>& rows) {
   const auto& cols = extraction_table_columns();
   for (size_t k = 0; k < cols.size(); ++k) o << (k ? "," : "") << cols[k];
   o << "\n";
-  double md_cum = 0;
-  for (const auto& r : rows) {
-    md_cum += r.detached_ratio;
+  std::set<int64_t> ever_detached;
+  double md_cum_mass = 0;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const auto& r = rows[k];
+    if (!r.detached_known && r.detached_ratio > 0)
+      throw InputError("extraction row " + std::to_string(k + 1) +
+                       ": detached mass without the detached particles' ids (no detach state)");
+    for (size_t i = 0; i < r.detached_ids.size(); ++i)
+      if (ever_detached.insert(r.detached_ids[i]).second) md_cum_mass += r.detached_masses[i];
+    const double md_cum = md_cum_mass / r.m0;
     o << r.step << "," << r.gradient << "," << r.repetition << "," << r.detached_ratio << "," << r.eroded_ratio_step
       << "," << r.eroded_active_ratio_step << "," << md_cum << "," << r.eroded_ratio << "," << r.eroded_active_ratio
       << "," << r.eroded_count_step << "," << r.porosity << "," << r.volumetric_strain << "," << r.dc_controlling << ","

@@ -18,10 +18,12 @@ std::vector<ParticleContactSummary> contact_summaries(const State& s);
 // non-zero fluid force, 0 with neither. Needs the fluid forces (zero if absent).
 std::vector<double> detachment_ratio(const State& s);
 
-// One row of the suffusion summary table, from the relaxed state that ends an extraction.
+// One row of the suffusion summary table, from the relaxed state that ends an extraction and the
+// detach state of the same extraction (the relax stage clears the detached flags).
 struct ExtractionRow {
   int step = 0, repetition = 0;
   double gradient = 0;
+  double m0 = 0;                       // initial fines mass M0 (kg)
   double detached_ratio = 0;           // M_d / M0 of this extraction (fines and coarse detached)
   double eroded_ratio_step = 0, eroded_active_ratio_step = 0;  // M_e, M_ea of this extraction / M0
   double eroded_ratio = 0, eroded_active_ratio = 0;            // cumulative / M0
@@ -29,10 +31,20 @@ struct ExtractionRow {
   double dc_controlling = 0, permeability = 0;
   int64_t cycles = 0;                  // detach + relax cycles
   int64_t eroded_count_step = 0;
+  // Particles detached at this extraction's check (ids and masses, kg): a particle detached but not
+  // eroded stays and may be detached again at the next extraction.
+  std::vector<int64_t> detached_ids;
+  std::vector<double> detached_masses;
+  bool detached_known = false;         // the ids were read (from a detach state)
 };
-ExtractionRow extraction_row(const State& s);
+// `detached`: the detach state of the same extraction (its /particles/soil/detached flags), or null
+// (then detached_ids stay unknown and the row cannot enter Md_cum_over_M0).
+ExtractionRow extraction_row(const State& relaxed, const State* detached = nullptr);
 // The columns of the summary table, in order (summary.csv: an interface that outside checks read).
 const std::vector<std::string>& extraction_table_columns();
+// Md_cum_over_M0 is the mass of the distinct particle ids detached at this or an earlier extraction
+// over M0 (a particle detached twice counts once). Throws InputError if a row with detached mass
+// has no detached ids (detached_known false).
 std::string extraction_table_csv(const std::vector<ExtractionRow>& rows);
 
 // Mechanical coordination number Zm = (2 Nc - N1) / (Np - N0 - N1) (paper eq. 9).

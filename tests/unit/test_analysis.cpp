@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "analysis.h"
+#include "csv_table.h"
 #include "errors.h"
 #include "export_vtk.h"
 
@@ -282,4 +283,41 @@ TEST(Export, LegacyVtkLayout) {
   EXPECT_EQ(lines[find("SCALARS detached ") + 3], "1");
   EXPECT_EQ(lines[find("SCALARS contacts ") + 2], "1");
   EXPECT_EQ(lines[find("SCALARS contacts ") + 4], "0");
+}
+
+// Md_cum_over_M0 counts each detached particle once (issue 9 item 7): particle 101 is detached at
+// the first extraction, not eroded, and detached again at the second and third.
+TEST(ExtractionTable, DetachedTwiceCountsOnce) {
+  State relaxed = hand_made(4, {});
+  relaxed.scalars["fines_mass_initial"] = 10.0;
+  relaxed.particles.mass = {1, 2, 3, 4};  // ids 100..103
+  auto detach_state = [&](std::vector<uint8_t> flags) {
+    State d = relaxed;
+    d.particles.detached = flags;
+    double md = 0;
+    for (size_t i = 0; i < flags.size(); ++i) md += flags[i] * d.particles.mass[i];
+    d.scalars["detached_mass"] = md;
+    return d;
+  };
+  const State d1 = detach_state({1, 1, 0, 0}), d2 = detach_state({0, 1, 0, 0}), d3 = detach_state({0, 1, 1, 0});
+  std::vector<ExtractionRow> rows;
+  for (const State* d : {&d1, &d2, &d3}) {
+    State r = relaxed;
+    r.scalars["detached_mass"] = d->scalars.at("detached_mass");
+    rows.push_back(extraction_row(r, d));
+  }
+  EXPECT_EQ(rows[2].detached_ids, (std::vector<int64_t>{101, 102}));
+  auto t = CsvTable::parse(extraction_table_csv(rows), "summary.csv");
+  EXPECT_EQ(t.columns(), extraction_table_columns());
+  // per extraction: 3, 2, 5 kg detached; distinct ids: {100, 101}, then {100, 101}, then + 102
+  EXPECT_DOUBLE_EQ(t.number(0, "Md_over_M0"), 0.3);
+  EXPECT_DOUBLE_EQ(t.number(1, "Md_over_M0"), 0.2);
+  EXPECT_DOUBLE_EQ(t.number(2, "Md_over_M0"), 0.5);
+  EXPECT_DOUBLE_EQ(t.number(0, "Md_cum_over_M0"), 0.3);
+  EXPECT_DOUBLE_EQ(t.number(1, "Md_cum_over_M0"), 0.3);  // 101 again: not counted twice
+  EXPECT_DOUBLE_EQ(t.number(2, "Md_cum_over_M0"), 0.6);  // + particle 102 (3 kg)
+  // a row with detached mass but no ids (no detach state) is refused, not guessed
+  rows.push_back(extraction_row(relaxed));
+  rows.back().detached_ratio = 0.1;
+  EXPECT_THROW(extraction_table_csv(rows), InputError);
 }
