@@ -16,6 +16,8 @@ void PackParams::declare(ConfigSchema& s) {
   s.add("pack", "count", &count, "", "number of particles", 2, 100000000);
   s.add("pack", "seed", &seed, "", "random seed (same seed, same packing)", 0, std::numeric_limits<int64_t>::max());
   s.add("pack", "psd", &psd, "PSD table: CSV of diameter_m, mass fraction passing (0 to 1)");
+  s.add("pack", "diameter_scale", &diameter_scale, "",
+        "factor on every diameter of the PSD table (the grain scale, and so Pi = gamma_w d50 / p0)", 1e-6, 1e6);
   s.add("pack", "solid_fraction", &solid_fraction, "", "solid fraction of the initial cloud", 0.01, 0.45);
   s.add("pack", "aspect_z", &aspect_z, "", "cell aspect ratio Lz/Lx (Lx = Ly)", 0.2, 5.0);
   s.add("pack", "max_attempts", &max_attempts, "", "placement attempts per particle", 1, 1000000000);
@@ -28,7 +30,7 @@ State run_pack(const PackParams& p, double density) {
   std::vector<double> r(n);
   double vs = 0;
   for (auto& x : r) {
-    x = 0.5 * psd.sample_by_number(uniform01(rng));
+    x = 0.5 * p.diameter_scale * psd.sample_by_number(uniform01(rng));
     vs += 4.0 / 3.0 * M_PI * x * x * x;
   }
   // Place large ones first: a random sequential addition then nearly always succeeds.
@@ -55,7 +57,7 @@ State run_pack(const PackParams& p, double density) {
   std::unordered_map<int64_t, std::vector<int32_t>> bins;
   Particles& P = s.particles;
   P.resize(n);
-  const double d50 = psd.diameter_at(0.5);
+  const double d50 = p.diameter_scale * psd.diameter_at(0.5);
   for (size_t i = 0; i < n; ++i) {
     bool placed = false;
     for (int64_t t = 0; t < p.max_attempts && !placed; ++t) {

@@ -13,6 +13,7 @@ struct PackParams {                   // section "pack"
   int64_t count = 2000;               // number of particles
   int64_t seed = 1;                   // random seed
   std::string psd = "data/psd_default.csv";  // PSD table (diameter_m, mass fraction passing)
+  double diameter_scale = 1.0;        // factor on every diameter of the table (grain scale)
   double solid_fraction = 0.3;        // initial solid fraction of the cloud
   double aspect_z = 1.0;              // Lz / Lx (Lx = Ly)
   int64_t max_attempts = 2000;        // random placement attempts per particle before giving up

@@ -69,6 +69,23 @@ TEST(Pack, SameSeedSamePackingAndNoOverlap) {
   for (size_t i = 0; i < P.size(); ++i) EXPECT_EQ(P.fine[i], 2 * P.radius[i] < 4e-4 ? 1 : 0);
 }
 
+TEST(Pack, DiameterScaleScalesEveryGrainAndTheCellAlike) {
+  PackParams p;
+  p.count = 200;
+  p.psd = "data/psd_default.csv";
+  State a = run_pack(p, 2650);
+  p.diameter_scale = 8;  // a power of two: every product is exact
+  State b = run_pack(p, 2650);
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t i = 0; i < a.particles.size(); ++i) {
+    EXPECT_EQ(8 * a.particles.radius[i], b.particles.radius[i]);
+    EXPECT_NEAR((8 * a.particles.position[i] - b.particles.position[i]).norm(), 0, 1e-12);
+    EXPECT_EQ(a.particles.fine[i], b.particles.fine[i]);
+  }
+  EXPECT_EQ(8 * a.scalars.at("d50_initial"), b.scalars.at("d50_initial"));
+  EXPECT_NEAR(a.porosity, b.porosity, 1e-12);
+}
+
 TEST(Psd, ReadsNamedColumnsOfAMeasuredPsd) {
   const std::string path = "/tmp/suff_psd_test_" + std::to_string(::getpid()) + ".csv";
   {
