@@ -3,6 +3,7 @@
 #
 #   make -f pipelines/loose.mk EXP=data/paper REF_STATE=runs/paper/g1.00/final.h5 [OUT=runs/paper]
 #
+# psd.csv holds the sample's real diameters, so the pack's diameter_scale is reset to 1.
 # Gives $(OUT)/ls/psd.csv (the PSD of REF_STATE by mass), $(OUT)/ls/pack.h5, $(OUT)/ls/compress.h5.
 EXP ?= $(abspath $(dir $(lastword $(MAKEFILE_LIST)))../data/paper)
 include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
@@ -28,7 +29,7 @@ $(OUT)/ls/psd.csv: $(REF_STATE) $(BIN)/analyse
 	@mkdir -p $(@D)
 	$(BIN)/analyse --in $< --out $@ --force --quiet --set analyse.what=psd
 $(OUT)/ls/pack.h5: $(OUT)/ls/psd.csv $(CONFIG) $(BIN)/pack
-	$(BIN)/pack --out $@ $(RUN) --set pack.psd=$< --set pack.solid_fraction=$(LS_SOLID_FRACTION)
+	$(BIN)/pack --out $@ $(RUN) --set pack.psd=$< --set pack.diameter_scale=1 --set pack.solid_fraction=$(LS_SOLID_FRACTION)
 $(OUT)/ls/compress.h5: $(OUT)/ls/pack.h5 $(CONFIG) $(BIN)/compress
 	$(BIN)/compress --in $< --out $@ $(RUN) \
 	  --set compress.compaction_cohesion=$(LS_COHESION) --set compress.compaction_friction=$(LS_FRICTION) \

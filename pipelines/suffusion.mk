@@ -2,7 +2,7 @@
 # of the schedule the extraction flow -> detach -> transport -> relax, repeated at the same gradient
 # until an extraction erodes nothing (at most MAX_REPETITIONS), then the next gradient.
 #
-#   make -f pipelines/suffusion.mk EXP=data/default [OUT=runs/default] [I_MAX=1.2] [target]
+#   make -f pipelines/suffusion.mk EXP=data/default [OUT=runs/default] [SEED=k] [I_MAX=1.2] [target]
 #
 # Targets: suffusion (default: the whole schedule and summary.csv), compress, gradient-<i>,
 #   method-figures (Figures 2 and 3 of the paper, CSV + PNG), print-schedule.
@@ -21,6 +21,8 @@ CONFIG := $(EXP)/config.json
 # THREADS empty: each tool chooses (all cores for large samples, 1 for small ones).
 THREADS ?=
 RUN = --config $(CONFIG) $(if $(THREADS),--threads $(THREADS)) --force $(if $(VERBOSE),,--quiet)
+# SEED: the packing's random seed (pack.seed), overriding the config's; pipelines/seeds.mk sets it.
+SEED ?=
 
 # Gradient schedule of the paper, configurable here or in $(EXP)/experiment.mk:
 # steps of I_STEP1 below I_BREAK1, of I_STEP2 up to I_BREAK2, of I_STEP3 above, up to I_MAX.
@@ -52,7 +54,7 @@ compress: $(OUT)/compress.h5
 
 $(OUT)/pack.h5: $(CONFIG) $(BIN)/pack
 	@mkdir -p $(@D)
-	$(BIN)/pack --out $@ $(RUN)
+	$(BIN)/pack --out $@ $(RUN) $(if $(SEED),--set pack.seed=$(SEED))
 
 $(OUT)/compress.h5: $(OUT)/pack.h5 $(CONFIG) $(BIN)/compress
 	$(BIN)/compress --in $< --out $@ $(RUN)

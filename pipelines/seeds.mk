@@ -1,0 +1,37 @@
+# One experiment over several packing seeds (issue 9: near the onset one sample of 2,000 particles
+# is noise). Every seed is a complete run of pipelines/suffusion.mk (its own pack.seed) followed by
+# its triaxial tests (pipelines/triaxial.mk); the seeds are independent, so `make -j` runs them
+# in parallel.
+#
+#   make -j2 -f pipelines/seeds.mk EXP=data/default [OUT=runs/default] [SEEDS="1 2 3"]
+#
+# Folders: the first seed of SEEDS runs in $(OUT) itself (with the method figures of paper Figs. 2-3),
+# seed k of the others in $(OUT)/seed<k>, each with the layout of suffusion.mk (summary.csv, g<i>/...)
+# and triaxial/ (strength.csv, curves.csv): the virgin sample NE (compress.h5) and the final state of
+# every gradient of TRIAXIAL_GRADIENTS that the schedule reached. pipelines/report.sh reads them all.
+# TRIAXIAL_GRADIENTS and SEEDS may be set in $(EXP)/experiment.mk.
+include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
+OUT ?= $(ROOT)/runs/$(notdir $(EXP))
+-include $(EXP)/experiment.mk
+SEEDS ?= 1 2 3
+TRIAXIAL_GRADIENTS ?=
+TRIAXIAL_THREADS ?= 1
+seed_dir = $(if $(filter $(1),$(firstword $(SEEDS))),$(OUT),$(OUT)/seed$(1))
+SUB = $(MAKE) --no-print-directory
+
+.PHONY: seeds print-seeds $(foreach s,$(SEEDS),seed-$(s))
+seeds: $(foreach s,$(SEEDS),seed-$(s))
+
+print-seeds:
+	@$(foreach s,$(SEEDS),echo "seed $(s) -> $(call seed_dir,$(s))";)
+
+# The sub-makes decide what is up to date; this rule only orders suffusion before triaxial.
+define seed_rule
+seed-$(1):
+	+$(SUB) -f $(PIPE_DIR)suffusion.mk EXP=$(EXP) OUT=$(call seed_dir,$(1)) BIN=$(BIN) SEED=$(1) \
+	  suffusion $(if $(filter $(1),$(firstword $(SEEDS))),method-figures)
+	+$(SUB) -f $(PIPE_DIR)triaxial.mk EXP=$(EXP) SUFFUSION_OUT=$(call seed_dir,$(1)) BIN=$(BIN) THREADS=$(TRIAXIAL_THREADS) \
+	  STATES="$(call seed_dir,$(1))/compress.h5 $$$$(for g in $(TRIAXIAL_GRADIENTS); do \
+	    f=$(call seed_dir,$(1))/g$$$$g/final.h5; [ -f $$$$f ] && echo $$$$f; done)"
+endef
+$(foreach s,$(SEEDS),$(eval $(call seed_rule,$(s))))
