@@ -67,6 +67,7 @@ AnalyseModule module_triaxial_curves();
 AnalyseModule module_strength_vs_erosion();
 AnalyseModule module_detach_margin();
 AnalyseModule module_export();
+AnalyseModule module_report();
 
 // --- helpers shared by the modules ----------------------------------------------------------------
 std::string stem_of(const std::string& out);

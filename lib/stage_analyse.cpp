@@ -18,6 +18,8 @@ void AnalyseParams::declare(ConfigSchema& s) {
         "lambda of eq. 8 for what = detach_margin: detached when |sum Fc + Ff| > lambda <|Fc|>", 0.0, 1e6);
   s.add("analyse", "fines_only", &fines_only,
         "only the fines (diameter < D50 of the initial PSD) for what = detach_margin");
+  s.add("analyse", "run", &run, "run folder for what = report (runs/<exp>; empty = the folder of --in)");
+  s.add("analyse", "experiment", &experiment, "experiment folder for what = report (data/<exp>; empty = the run folder)");
 }
 
 void run_analyse(const std::vector<std::string>& inputs, const std::string& out, const AnalyseParams& p) {

@@ -24,6 +24,8 @@ struct AnalyseParams {                // section "analyse"
   std::string labels;                 // curve labels, space-separated ('_' = space); empty = automatic
   double threshold = 0.1;             // lambda of eq. 8, for what = detach_margin (paper: 0.1)
   bool fines_only = true;             // only the fines (Particles::fine), for what = detach_margin
+  std::string run;                    // run folder, for what = report (empty = the folder of --in)
+  std::string experiment;             // experiment folder (its config.json), for what = report's text
   void declare(ConfigSchema& s);
 };
 
