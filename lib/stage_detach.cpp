@@ -16,6 +16,11 @@ void DetachParams::declare(ConfigSchema& s) {
         "subtract the mass-weighted mean of the fluid forces (no net drift of the packing)");
   s.add("detach", "pressure", &pressure, "Pa", "isotropic stress held by the servo; 0 = the lineage's p0", 0.0, 1e9);
   s.add("detach", "active_min_contacts", &active_min_contacts, "", "contacts for a particle to be active", 1, 100);
+  s.add("detach", "active_at", &active_at,
+        "when contacts are counted for 'active': check = at the detachment check, after the cycles with "
+        "fluid forces; start = in the equilibrium state before them (a rattler pushed against its "
+        "neighbours by the fluid is then not counted active)",
+        {"check", "start"});
 }
 
 DetachmentFlags detachment_check(const std::vector<ParticleContactSummary>& c, const std::vector<Vec3>& ff,
@@ -45,6 +50,9 @@ void run_detach(State& s, const DemParams& dem, const ServoParams& servo, const 
   DemEngine e(s, dem, servo, threads);
   e.set_isotropic_stress_goal(p0);
   e.set_external_forces(&fluid, p.remove_mean_force);
+  std::vector<int64_t> start_count;
+  if (p.active_at == "start")
+    for (const auto& c : e.all_particle_contacts()) start_count.push_back(c.contact_count);
   Progress prog("detach", p.cycles, false);
   for (int64_t done = 0; done < p.cycles;) {
     int64_t chunk = std::min<int64_t>(p.cycles - done, 500);
@@ -62,6 +70,8 @@ void run_detach(State& s, const DemParams& dem, const ServoParams& servo, const 
     for (size_t i = 0; i < fluid.size(); ++i) applied[i] = fluid[i] - s.particles.mass[i] / m * f;
   }
   DetachmentFlags flags = detachment_check(e.all_particle_contacts(), applied, p.threshold, p.active_min_contacts);
+  if (p.active_at == "start")
+    for (size_t i = 0; i < flags.active.size(); ++i) flags.active[i] = start_count[i] >= p.active_min_contacts ? 1 : 0;
   e.sync_to_state();
   auto& P = s.particles;
   P.detached = flags.detached;

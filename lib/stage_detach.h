@@ -5,6 +5,7 @@
 // count at the check is recorded; active = at least 2 contacts.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "config.h"
@@ -19,6 +20,7 @@ struct DetachParams {                 // section "detach"
   bool remove_mean_force = false;     // subtract the mass-weighted mean fluid force (drift study)
   double pressure = 0;                // Pa; 0 = the lineage's p0 (observable pressure_goal)
   int64_t active_min_contacts = 2;    // contacts for a particle to count as active
+  std::string active_at = "check";    // "check": contacts counted at the check; "start": before the cycles
   void declare(ConfigSchema& s);
 };
 

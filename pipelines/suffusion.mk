@@ -22,7 +22,12 @@ CONFIG := $(EXP)/config.json
 THREADS ?=
 RUN = --config $(CONFIG) $(if $(THREADS),--threads $(THREADS)) --force $(if $(VERBOSE),,--quiet)
 # SEED: the packing's random seed (pack.seed), overriding the config's; pipelines/seeds.mk sets it.
+# PACK_SET: extra options of pack; DEM_SET: extra options of the DEM tools (compress, detach, relax),
+# e.g. PACK_SET="--set pack.diameter_scale=100" DEM_SET="--set servo.max_strain_rate=0.1"
+# (pipelines/pi_sweep.mk). They are not part of the state names: give each variant its own OUT.
 SEED ?=
+PACK_SET ?=
+DEM_SET ?=
 
 # Gradient schedule of the paper, configurable here or in $(EXP)/experiment.mk:
 # steps of I_STEP1 below I_BREAK1, of I_STEP2 up to I_BREAK2, of I_STEP3 above, up to I_MAX.
@@ -54,10 +59,10 @@ compress: $(OUT)/compress.h5
 
 $(OUT)/pack.h5: $(CONFIG) $(BIN)/pack
 	@mkdir -p $(@D)
-	$(BIN)/pack --out $@ $(RUN) $(if $(SEED),--set pack.seed=$(SEED))
+	$(BIN)/pack --out $@ $(RUN) $(if $(SEED),--set pack.seed=$(SEED)) $(PACK_SET)
 
 $(OUT)/compress.h5: $(OUT)/pack.h5 $(CONFIG) $(BIN)/compress
-	$(BIN)/compress --in $< --out $@ $(RUN)
+	$(BIN)/compress --in $< --out $@ $(RUN) $(DEM_SET)
 
 # --- one extraction: xNN = repetition NN at the gradient of the folder g<i> ---------------------
 # Input of repetition 01 at gradient i: the final state of the previous gradient (or compress.h5).
@@ -95,7 +100,7 @@ endef
 $(foreach r,$(shell seq 1 $$(( $(MAX_REPETITIONS) - 1 ))),$(eval $(call repetition_rule,$(shell printf %02d $(r)),$(shell printf %02d $$(( $(r) + 1 ))))))
 
 $(OUT)/g%_detach.h5: $(OUT)/g%_flow.h5 $(CONFIG) $(BIN)/detach
-	$(BIN)/detach --in $< --out $@ $(RUN)
+	$(BIN)/detach --in $< --out $@ $(RUN) $(DEM_SET)
 
 $(OUT)/g%_transport.h5: $(OUT)/g%_detach.h5 $(CONFIG) $(BIN)/transport
 	$(BIN)/transport --in $< --out $@ $(RUN) \
@@ -103,7 +108,7 @@ $(OUT)/g%_transport.h5: $(OUT)/g%_detach.h5 $(CONFIG) $(BIN)/transport
 	  --set transport.repetition=$$(basename $@ | sed 's/^x0*\([0-9]*\)_.*/\1/')
 
 $(OUT)/g%_relax.h5: $(OUT)/g%_transport.h5 $(CONFIG) $(BIN)/relax
-	$(BIN)/relax --in $< --out $@ $(RUN)
+	$(BIN)/relax --in $< --out $@ $(RUN) $(DEM_SET)
 
 # --- the summary: one row per extraction, in order -----------------------------------------------
 $(OUT)/summary.csv: $(OUT)/g$(LAST_GRADIENT)/final.h5 $(BIN)/analyse
@@ -120,7 +125,7 @@ $(OUT)/method/flow_i0.h5: $(OUT)/compress.h5 $(CONFIG) $(BIN)/flow
 	@mkdir -p $(@D)
 	$(BIN)/flow --in $< --out $@ $(RUN) --set flow.gradient=0
 $(OUT)/method/detach_i0.h5: $(OUT)/method/flow_i0.h5 $(CONFIG) $(BIN)/detach
-	$(BIN)/detach --in $< --out $@ $(RUN)
+	$(BIN)/detach --in $< --out $@ $(RUN) $(DEM_SET)
 $(OUT)/method/fig2_detached_vs_threshold.csv: $(OUT)/method/detach_i0.h5 $(BIN)/analyse
 	$(BIN)/analyse --in $< --out $@ --force --quiet --set analyse.what=detached_vs_threshold --set "analyse.thresholds=$(LAMBDAS)"
 
@@ -128,6 +133,6 @@ $(OUT)/method/flow_fig3.h5: $(OUT)/compress.h5 $(CONFIG) $(BIN)/flow
 	@mkdir -p $(@D)
 	$(BIN)/flow --in $< --out $@ $(RUN) --set flow.gradient=$(FIG3_GRADIENT)
 $(OUT)/method/detach_c%.h5: $(OUT)/method/flow_fig3.h5 $(CONFIG) $(BIN)/detach
-	$(BIN)/detach --in $< --out $@ $(RUN) --set detach.cycles=$*
+	$(BIN)/detach --in $< --out $@ $(RUN) $(DEM_SET) --set detach.cycles=$*
 $(OUT)/method/fig3_detached_vs_cycles.csv: $(foreach c,$(FIG3_CYCLES),$(OUT)/method/detach_c$(c).h5) $(BIN)/analyse
 	$(BIN)/analyse --out $@ --force --quiet --set analyse.what=detached_vs_cycles $(foreach f,$(filter %.h5,$^),--in $(f))

@@ -94,6 +94,37 @@ TEST(Extraction, ZeroGradientDetachesNoActiveParticleForLambdaAtLeastTenth) {
   }
 }
 
+// detach.active_at = start: 'active' is decided by the contacts of the equilibrium state before the
+// fluid forces (counted here from the input's contact list), not by those at the check.
+TEST(Extraction, ActiveAtStartCountsTheContactsOfTheInputState) {
+  State s = compressed_sample();
+  std::vector<int> count0(s.particles.size(), 0);
+  for (size_t k = 0; k < s.contacts.size(); ++k)
+    if (s.contacts.normal_force[k].squaredNorm() > 0) {
+      ++count0[s.contacts.i1[k]];
+      ++count0[s.contacts.i2[k]];
+    }
+  FlowParams fp;
+  fp.gradient = 2000;  // large enough to push rattlers into their neighbours within the cycles
+  run_flow(s, fp, FlowStageParams());
+  State t = s;
+  DetachParams dp;
+  dp.cycles = 1000;
+  run_detach(s, sample_dem(), ServoParams(), dp, 1);
+  dp.active_at = "start";
+  run_detach(t, sample_dem(), ServoParams(), dp, 1);
+  int differ = 0, rattlers = 0;
+  for (size_t i = 0; i < t.particles.size(); ++i) {
+    EXPECT_EQ(t.particles.active[i], count0[i] >= 2 ? 1 : 0) << "slot " << i;
+    EXPECT_EQ(s.particles.active[i], s.particles.contact_count[i] >= 2 ? 1 : 0) << "slot " << i;
+    EXPECT_EQ(t.particles.detached[i], s.particles.detached[i]) << "slot " << i;  // same run otherwise
+    if (count0[i] < 2) ++rattlers;
+    if (s.particles.active[i] != t.particles.active[i]) ++differ;
+  }
+  EXPECT_GT(rattlers, 0);
+  EXPECT_GT(differ, 0) << "the fluid changed no particle's active status: the test shows nothing";
+}
+
 TEST(Extraction, TransportRemovesExactlyTheQualifyingParticlesAndRecordAddsUp) {
   State s = compressed_sample();
   FlowParams fp;
