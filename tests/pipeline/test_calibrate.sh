@@ -14,21 +14,27 @@ T=$WORK/cal/calibration.csv
 head -1 "$T" | grep -q '^compaction_friction_deg,rolling_friction,porosity,rattler_fines_mass_share,Zm,peak_friction_angle_deg,large_strain_q_over_p,critical_porosity$' \
   || fail "header: $(head -1 "$T")"
 [ "$(($(wc -l < "$T") - 1))" = 2 ] || fail "expected 2 rows: $(cat "$T")"
-# each row repeats its case's own analyse outputs
-for cf in 0 30; do
-  row=$(awk -F, -v cf=$cf 'NR > 1 && $1 == cf' "$T")
-  d=$WORK/cal/cf${cf}_eta0.025
-  n=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "porosity") c = i } NR == 2 { print $c }' "$d/coordination.csv")
-  phi=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "peak_friction_angle_deg") c = i } NR == 2 { print $c }' "$d/strength.csv")
-  [ "$(echo "$row" | cut -d, -f3)" = "$n" ] || fail "cf $cf: porosity $(echo "$row" | cut -d, -f3) vs $n"
-  [ "$(echo "$row" | cut -d, -f6)" = "$phi" ] || fail "cf $cf: peak $(echo "$row" | cut -d, -f6) vs $phi"
-  p=$(value "$d/compress.h5" porosity)
-  awk -v a="$n" -v b="$p" 'BEGIN { exit !((a - b)^2 < 1e-12) }' || fail "cf $cf: table porosity $n, state $p"
-done
-n0=$(awk -F, 'NR > 1 && $1 == 0 { print $3 }' "$T")
-n30=$(awk -F, 'NR > 1 && $1 == 30 { print $3 }' "$T")
-awk -v a="$n0" -v b="$n30" 'BEGIN { exit !(a < b - 0.01) }' || fail "frictionless compaction ($n0) should be denser than 30 deg ($n30)"
+# each row repeats its case's own analyse outputs; the porosity is the state's (columns by name,
+# the state through h5dump: tests/pipeline/report_check.py's helpers)
+python3 - "$T" "$WORK/cal" <<'PY' || fail "calibration table"
+import csv, sys
+sys.path.insert(0, "tests/pipeline")
+from report_check import rows, porosity, close
+table, cal = sys.argv[1], sys.argv[2]
+by_cf = {r["compaction_friction_deg"]: r for r in rows(table)}
+for cf in ("0", "30"):
+    d = "%s/cf%s_eta0.025" % (cal, cf)
+    row, coord, strength = by_cf[cf], rows(d + "/coordination.csv")[0], rows(d + "/strength.csv")[0]
+    for col in ("porosity", "rattler_fines_mass_share", "Zm"):
+        assert row[col] == coord[col], (cf, col, row[col], coord[col])
+    for col in ("peak_friction_angle_deg", "large_strain_q_over_p", "critical_porosity"):
+        assert row[col] == strength[col], (cf, col, row[col], strength[col])
+    close(row["porosity"], porosity(d + "/compress.h5"), 1e-6, "cf %s: table porosity vs state" % cf)
+n0, n30 = float(by_cf["0"]["porosity"]), float(by_cf["30"]["porosity"])
+assert n0 < n30 - 0.01, "frictionless compaction (%g) should be denser than 30 deg (%g)" % (n0, n30)
+print("calibrate: n = %g (0 deg) and %g (30 deg)" % (n0, n30))
+PY
 if $M CF="0 30" SET="--set compress.compaction_moments=false" -n | grep -E "bin/(pack|compress|triaxial|analyse) "; then
   fail "make -n would redo a finished case"
 fi
-echo "calibrate: n = $n0 (0 deg) and $n30 (30 deg)"
+echo "calibrate: table rows are the cases' analyse outputs"

@@ -24,13 +24,11 @@ np=$(value "$final" particles)
 ne=$(value "$final" eroded_total)
 [ $((np + ne)) = $N ] || fail "particles ($np) + eroded ($ne) != $N"
 [ "$ne" -gt 0 ] || fail "nothing eroded at all (rattlers of the fines should be)"
-# Cumulative eroded mass equals the sum of the per-extraction masses; active <= all; every
-# gradient ends with an extraction that eroded nothing or at the repetition bound.
-awk -F, 'NR > 1 { s += $5; sa += $6; me = $8; mea = $9;
-   if ($9 > $8 + 1e-12) { print "active eroded exceeds eroded at row " NR; exit 1 }
-   if ($5 < 0 || $6 < 0) { print "negative mass at row " NR; exit 1 } }
-   END { if ((s - me) ^ 2 > 1e-20 || (sa - mea) ^ 2 > 1e-20) { print "cumulative " me " != sum " s; exit 1 } }' "$S" \
-  || fail "erosion record does not add up"
+# Cumulative eroded mass equals the sum of the per-extraction masses, active <= all, and
+# Md_cum_over_M0 is the mass of the distinct ids flagged in the detach states (columns by name,
+# states through h5dump: tests/pipeline/report_check.py, independent of the project's code).
+python3 tests/pipeline/report_check.py summary "$WORK/out" || fail "summary table does not add up"
+# every gradient ends with an extraction that eroded nothing or at the repetition bound
 for g in 0.50 1.50; do
   last=$(ls "$WORK/out/g$g"/x*_transport.h5 | sort | tail -1)
   n=$(value "$last" eroded_count_step)
@@ -68,8 +66,10 @@ Rp=$WORK/out/report.md
 for h in "Figure 5" "Figure 6" "Figure 7" "Figure 8" "Figures 9 and 10" "Figure 14" "Where we differ"; do
   grep -q "^## $h" "$Rp" || fail "report has no section '$h'"
 done
-me=$(awk -F, 'END { printf "%.3g %%", 100 * $8 }' "$S")
-grep -Fq "| M_e/M0, M_ea/M0 at the end (i = 1.5) | rising with i | $me," "$Rp" || fail "report's final M_e is not the summary's ($me)"
+# its numbers against the states and summary.csv (by column name, h5dump on dataset paths)
+python3 tests/pipeline/report_check.py report "$WORK/out" || fail "report's numbers are not the run's"
+python3 tests/pipeline/report_check.py seeds "$WORK/out" 1 || fail "seeds.csv / seed_stats.csv of one seed"
+grep -q "^## Targets" "$Rp" || fail "report has no Targets section"
 for f in report/psd_eroded.png report/csd.png report/slabs_porosity.png report/detach_margin.png report/micro_force_pdf.png; do
   [ -s "$WORK/out/$f" ] || fail "report plot $f missing"
 done
