@@ -68,6 +68,7 @@ AnalyseModule module_strength_vs_erosion();
 AnalyseModule module_detach_margin();
 AnalyseModule module_export();
 AnalyseModule module_report();
+AnalyseModule module_markdown();
 
 // --- helpers shared by the modules ----------------------------------------------------------------
 std::string stem_of(const std::string& out);

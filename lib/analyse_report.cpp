@@ -527,7 +527,19 @@ void run_report(const AnalyseJob& j) {
   write_text_atomic(j.out, o.str());
 }
 
+void run_markdown(const AnalyseJob& j) {
+  require_one_input(j, "a CSV file with a header line");
+  write_text_atomic(j.out, md_table(CsvTable::read(j.inputs[0])));
+}
+
 }  // namespace
+
+AnalyseModule module_markdown() {
+  return {"markdown",
+          "a CSV table (--in: any CSV with a header line, not a state) as a markdown table (--out); decimal "
+          "numbers to 4 significant digits",
+          {}, run_markdown};
+}
 
 AnalyseModule module_report() {
   return {"report",

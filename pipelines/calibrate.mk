@@ -50,12 +50,11 @@ endef
 $(foreach k,$(CASES),$(eval $(call case_rule,$(k))))
 
 $(OUT)/calibration.csv: $(foreach k,$(CASES),$(OUT)/$(k)/row.csv)
-	{ echo "compaction_friction_deg,rolling_friction,porosity,rattler_fines_mass_share,Zm,peak_friction_angle_deg,large_strain_q_over_p,critical_porosity"; \
-	  cat $^; } > $@.tmp && mv $@.tmp $@
+	{ bash $(PIPE_DIR)calibrate_row.sh --header; cat $^; } > $@.tmp && mv $@.tmp $@
 
-$(OUT)/calibration.md: $(OUT)/calibration.csv
+$(OUT)/calibration.md: $(OUT)/calibration.csv $(BIN)/analyse
 	{ echo "# Calibration grid"; echo; \
 	  echo "Config \`$(CONFIG)\`; extra settings: \`$(PACK_SET) $(SET)\`. Paper targets: peak 37.5 deg, large-strain q/p 1.2, rattlers 38 % of the fines' mass."; \
-	  echo; bash $(PIPE_DIR)csv.sh md_table $<; \
+	  echo; CSV_SH_BIN=$(BIN) bash $(PIPE_DIR)csv.sh md_table $<; \
 	} > $@.tmp && mv $@.tmp $@
 	@cat $@

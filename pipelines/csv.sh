@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # CSV helpers of the pipeline scripts: `source` it, or run `bash pipelines/csv.sh FUNCTION ARGS...`.
-#   md_table FILE            CSV -> markdown table, numbers to 4 significant digits
+# Columns are always found by name in the header line, never by number.
+#   md_table FILE            CSV -> markdown table, numbers to 4 significant digits (analyse.what=markdown)
 #   col FILE NAME [ROW]      column NAME of data row ROW (default 1; "last" = the last row); an error
 #                            (exit 1) if FILE has no such column
+CSV_SH_BIN=${CSV_SH_BIN:-$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/bin}
 md_table() {
-  awk -F, 'NR == 1 { h = "|"; s = "|"; for (i = 1; i <= NF; i++) { h = h " " $i " |"; s = s "---|" } print h; print s; next }
-           { r = "|"; for (i = 1; i <= NF; i++) { v = $i; if (v ~ /^-?[0-9.]+([eE][-+]?[0-9]+)?$/ && v ~ /[.eE]/) v = sprintf("%.4g", v); r = r " " v " |" } print r }' "$1"
+  "$CSV_SH_BIN/analyse" --in "$1" --out - --quiet --set analyse.what=markdown
 }
 col() {
   awk -F, -v want="$2" -v row="${3:-1}" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == want) c = i
