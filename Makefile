@@ -90,21 +90,19 @@ bench: $(TOOLS) $(BENCH_BIN)
 EXP ?= data/default
 RUNDIR = runs/$(notdir $(EXP))
 default: $(TOOLS)
-	$(MAKE) -f pipelines/suffusion.mk EXP=$(EXP) OUT=$(RUNDIR) suffusion method-figures
-	$(MAKE) -j2 -f pipelines/triaxial.mk EXP=$(EXP) SUFFUSION_OUT=$(RUNDIR) \
-	  STATES="$(RUNDIR)/compress.h5 $$(ls $(RUNDIR)/g*/final.h5 | sort -V | tail -1)"
+	$(MAKE) -j2 -f pipelines/seeds.mk EXP=$(EXP) OUT=$(RUNDIR)
 	bash pipelines/report.sh $(EXP) $(RUNDIR)
 	@echo "default experiment done: read $(RUNDIR)/report.md (tables and plots)"
 
 # The paper's experiment at its scale (data/paper: 10,000 particles, schedule to i = 5), the loose
 # reference LS, triaxial tests on the virgin, eroded (both groups) and LS samples, and the report.
-PAPER_TRIAXIAL_GRADIENTS ?= 0.40 1.00 1.60 2.40 3.00 4.00 5.00
+# Its seeds (SEEDS) and triaxial gradients (TRIAXIAL_GRADIENTS) are set in data/paper/experiment.mk.
+PAPER_TRIAXIAL_GRADIENTS = $(shell sed -n 's/^TRIAXIAL_GRADIENTS *:*= *//p' data/paper/experiment.mk)
 paper: $(TOOLS)
-	$(MAKE) -f pipelines/suffusion.mk EXP=data/paper OUT=runs/paper suffusion method-figures
+	$(MAKE) -j2 -f pipelines/seeds.mk EXP=data/paper OUT=runs/paper
 	$(MAKE) -f pipelines/loose.mk EXP=data/paper OUT=runs/paper REF_STATE=runs/paper/g1.00/final.h5
 	$(MAKE) -j2 -f pipelines/triaxial.mk EXP=data/paper SUFFUSION_OUT=runs/paper \
-	  STATES="runs/paper/compress.h5 $(foreach g,$(PAPER_TRIAXIAL_GRADIENTS),runs/paper/g$(g)/final.h5) runs/paper/ls/compress.h5" \
-	  LABELS="NE $(foreach g,$(PAPER_TRIAXIAL_GRADIENTS),i_=_$(g)) LS"
+	  STATES="runs/paper/compress.h5 $(foreach g,$(PAPER_TRIAXIAL_GRADIENTS),runs/paper/g$(g)/final.h5) runs/paper/ls/compress.h5"
 	bash pipelines/report.sh data/paper runs/paper
 	@echo "paper experiment done: read runs/paper/report.md"
 
