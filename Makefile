@@ -19,7 +19,7 @@ LDLIBS   += -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5 -lcholmod -lgmp -lmpf
 # Debian packages the project needs (build, tests, plots, inspection).
 DEB_PACKAGES := g++ make libeigen3-dev libcgal-dev libsuitesparse-dev libhdf5-dev hdf5-tools \
   nlohmann-json3-dev libgtest-dev libboost-dev libgmp-dev libmpfr-dev gnuplot-nox pkg-config \
-  libopenblas0-pthread
+  libopenblas0-pthread python3
 
 BUILD := build
 LIB_SRC   := $(wildcard lib/*.cpp)
