@@ -102,7 +102,7 @@ int strength_row_ne(const CsvTable& t) {
 
 int strength_row_ls(const CsvTable& t) {
   for (size_t r = 0; r < t.rows(); ++r)
-    if (t.text(r, "label") == "LS") return static_cast<int>(r);
+    if (t.text(r, "label") == "LS" || t.text(r, "label").rfind("not eroded (ls", 0) == 0) return static_cast<int>(r);
   return -1;
 }
 

@@ -41,7 +41,8 @@ double onset_gradient(const CsvTable& summary);
 double eroded_at_most_gradient_one(const CsvTable& summary);
 // Largest volumetric_strain over the rows with Mea_cum_over_M0 < kActiveOnset; NaN if none.
 double strain_before_onset(const CsvTable& summary);
-// Row of strength.csv of NE ("not eroded (compress)" or "NE"), of LS ("LS"), or of the eroded
+// Row of strength.csv of NE ("not eroded (compress)" or "NE"), of LS ("LS", or "not eroded (ls..."
+// as pipelines/triaxial.mk names runs/<exp>/ls/compress.h5 without labels), or of the eroded
 // sample ("i = <gradient>") of group 1 (largest gradient <= 1) or 2 (largest > 1); -1 if none.
 int strength_row_ne(const CsvTable& strength);
 int strength_row_ls(const CsvTable& strength);

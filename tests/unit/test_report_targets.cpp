@@ -97,6 +97,7 @@ TEST(ReportSeeds, SummaryRulesAndStats) {
   EXPECT_EQ(strength_row_group(st, 1), 2);
   EXPECT_EQ(strength_row_group(st, 2), 4);
   EXPECT_EQ(strength_row_ls(st), 5);
+  EXPECT_EQ(strength_row_ls(CsvTable::parse("label\nnot eroded (compress)\nnot eroded (ls_compress)\n", "u")), 1);
   // mean, sd (n - 1) and n per column, blanks left out
   const auto stats = CsvTable::parse(seed_stats_csv(CsvTable::parse("seed_folder,a,b\n.,1,\nseed2,3,5\n", "s.csv")), "st");
   EXPECT_EQ(stats.text(0, "quantity"), "a");
