@@ -247,7 +247,11 @@ Numbers read_numbers(const RunFiles& f) {
   return n;
 }
 
-std::string pressure_text(double p) { return p >= 1000 ? fmt_g(p / 1e3) + " kPa" : fmt_g(p) + " Pa"; }
+std::string pressure_text(double p) {
+  if (p >= 1e9) return fmt_g(p / 1e9) + " GPa";
+  if (p >= 1e6) return fmt_g(p / 1e6) + " MPa";
+  return p >= 1000 ? fmt_g(p / 1e3) + " kPa" : fmt_g(p) + " Pa";
+}
 
 std::string today_and_commit() {
   char day[32] = "unknown";
@@ -276,6 +280,10 @@ void sec_sample(std::ostream& o, const RunFiles& f, const Numbers& n) {
     << "partially fluid-solid coupling to describe suffusion effects in soils\"; the model is `lib/MODEL.md`.\n"
     << "Figures 2 and 3 (the method) come first, then 5 to 15, the seeds, the targets and where we differ.\n\n"
     << "## The sample at the isotropic state (p0 = " << pressure_text(n.p0) << ")\n\n"
+    << "Scale of this run (from its states): p0 = " << pressure_text(n.p0) << " (compress), d50 = " << fmt_g(1e3 * n.d50, 3)
+    << " mm (by mass, NE), E = " << pressure_text(n.young) << " (dem.young_modulus), γw = " << fmt_g(n.gamma_w)
+    << " N/m³ (flow.fluid_unit_weight),\nso Π = γw d50 / p0 = " << fmt_g(n.pi, 3) << " and E/p0 = " << fmt_g(n.young / n.p0, 3)
+    << ".\n\n"
     << md_table(CsvTable::read(f.R + "/sample_coordination.csv")) << "\n"
     << "| quantity | paper | ours |\n|---|---|---|\n"
     << "| rattlers (< 2 contacts), share of the fines' mass | 38 % | " << pct(n.rattlers) << " |\n"
@@ -448,16 +456,24 @@ void sec_differ(std::ostream& o, const RunFiles& f, const Numbers& n) {
     o << "   Median critical gradient of the active fines left at the end: " << fmt_g(n.dm_median) << "; M_ea/M0 reached\n"
       << "   " << pct(n.mea_end) << " by i = " << fmt_g(n.i_end, 10) << " (0.2 % passed at i = " << fmt_g(n.onset, 10)
       << "), largest ε_v " << pct(n.ev_max) << ";\n   the paper: active erosion from i ≈ 1, compaction 14-15 %.\n";
-  o << "   The paper does not give its grain sizes (Fig. 4 has no scale in the text), its stress level in\n"
-    << "   the erosion stage besides 100 kPa, nor E; at 100 kPa with sub-millimetre grains eq. 8 cannot\n"
-    << "   detach loaded fines at i ≈ 1. A larger Π (coarser grains or lower stress) is the lever.\n";
+  o << "   The paper does not give its grain sizes (Fig. 4 has no scale in the text), nor E; its stress\n"
+    << "   level is 100 kPa.";
+  if (n.mea_end < kActiveOnset)
+    o << " A larger Π (coarser grains or lower stress) is the lever that lets eq. 8 detach\n"
+      << "   loaded fines at i ≈ 1.";
+  o << "\n";
   if (n.tw_k > 0 && n.tw_f < 0)
     o << "   Compaction: this run's law has an elastic, uncapped twisting moment (α_tw = " << fmt_g(n.tw_k) << "); its moments\n"
       << "   build up over the erosion history and prop up the eroded skeleton.\n";
-  o << "2. **Rattlers.** " << pct(n.rattlers) << " of the fines' mass against 38 %: the narrow PSD (and the\n"
-    << "   density needed for a 37.5° peak) leave fewer fines unloaded. Fewer rattlers mean less mass eroded\n"
-    << "   in group 1 (M_e/M0 " << pct(n.me_low) << " against ≥ 25 %), a smaller porosity rise and so a smaller\n"
-    << "   loss of peak strength than the paper's 37.5° → 30.2°.\n";
+  if (std::fabs(n.rattlers - 0.38) <= 0.05)
+    o << "2. **Rattlers.** " << pct(n.rattlers) << " of the fines' mass, within the paper's 38 ± 5 %; M_e/M0 at\n"
+      << "   i ≤ 1 is " << pct(n.me_low) << " (paper: ≥ 25 %).\n";
+  else
+    o << "2. **Rattlers.** " << pct(n.rattlers) << " of the fines' mass against 38 %: " << (n.rattlers < 0.38 ? "fewer" : "more")
+      << " fines are unloaded than in the\n   paper's sample (the PSD and the density that gives the peak strength set "
+      << "it). The rattlers are what\n   erodes in group 1 (M_e/M0 at i ≤ 1: " << pct(n.me_low)
+      << " against ≥ 25 %), so the porosity rise and the loss of peak\n   strength of group 1 (paper: 37.5° → 30.2°) "
+      << "scale with them.\n";
   const CsvTable mc = CsvTable::read(f.R + "/micro_coordination.csv");
   std::string zm;
   for (size_t r = 0; r < mc.rows(); ++r) {

@@ -119,7 +119,9 @@ def check_report(run):
     # labels from the states: p0, d50, gamma_w (flow config), E (dem config), Pi
     comp = run + "/compress.h5"
     p0 = scalar(comp, "pressure_goal")
-    p0_text = ("%.4g kPa" % (p0 / 1e3)) if p0 >= 1000 else ("%.4g Pa" % p0)
+    p0_text = ("%.4g kPa" % (p0 / 1e3)) if 1000 <= p0 < 1e6 else ("%.4g Pa" % p0) if p0 < 1000 else None
+    if p0_text is None:
+        fail("p0 = %g Pa: this check knows kPa and Pa only" % p0)
     if "## The sample at the isotropic state (p0 = %s)" % p0_text not in text:
         fail("report's p0 label is not the state's %s" % p0_text)
     gw = h5_json(last_gradient_folder(run) + "/x01_flow.h5", "/parameters/config")["flow"]["fluid_unit_weight"]
