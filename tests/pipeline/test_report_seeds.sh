@@ -47,4 +47,18 @@ assert ne["verdict"] in ("pass", "fail") and "(2 seeds)" in ne["ours"], ne
 text = open(run + "/report.md").read()
 assert "| NE peak friction angle | 37.5° | ± 1° | %s | %s |" % (ne["ours"], ne["verdict"]) in text
 PY
-echo "report over two seeds: seeds.csv, seed_stats.csv and the Targets table check"
+# A low-stress run (p0 = 100 Pa, E = 100 kPa): the report's labels are the run's, not 100 kPa.
+mkdir -p "$WORK/low"
+cat > "$WORK/low/config.json" <<JSON
+{ "pack": {"count": 250, "seed": 3, "psd": "data/psd_default.csv"},
+  "dem": {"rolling_friction": 0.025, "young_modulus": 100000.0},
+  "compress": {"compaction_friction": 18, "pressure": 100.0},
+  "detach": {"cycles": 300} }
+JSON
+printf 'GRADIENTS := 0.50 1.50\nMAX_REPETITIONS := 2\n' > "$WORK/low/experiment.mk"
+make --no-print-directory -f pipelines/suffusion.mk EXP="$WORK/low" OUT="$WORK/low/out" THREADS=1 suffusion > "$WORK/log" 2>&1 \
+  || { cat "$WORK/log"; fail "low-stress run"; }
+bash pipelines/report.sh "$WORK/low" "$WORK/low/out" > /dev/null
+python3 tests/pipeline/report_check.py report "$WORK/low/out" || fail "low-stress report's labels"
+grep -q "(p0 = 100 Pa)" "$WORK/low/out/report.md" || fail "low-stress report not labelled p0 = 100 Pa"
+echo "report over two seeds: seeds.csv, seed_stats.csv and the Targets table check; low-stress labels check"
