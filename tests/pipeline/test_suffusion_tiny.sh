@@ -38,9 +38,13 @@ done
 # The eroded particles are finer than the controlling constriction size of their extraction.
 e1=$WORK/out/g0.50/x01_transport.h5
 dc=$(value "$e1" dc_controlling)
-h5dump -d /erosion/diameter -y -w 0 -m %.17g "$e1" | sed -n '/DATA {/,/}/p' | sed '1d;$d' | tr -s ' ,' '\n' | grep -E '^[0-9.e+-]+$' | \
-  awk -v dc="$dc" '$1 >= dc { print "eroded diameter " $1 " >= Dc " dc; bad = 1 } END { exit bad }' \
-  || fail "an eroded particle is not finer than Dc"
+python3 - "$e1" "$dc" <<'PY' || fail "an eroded particle is not finer than Dc"
+import sys
+sys.path.insert(0, "tests/pipeline")
+from report_check import h5
+bad = [d for d in h5(sys.argv[1], "/erosion/diameter") if d >= float(sys.argv[2])]
+assert not bad, "eroded diameters %s >= Dc %s" % (bad[:3], sys.argv[2])
+PY
 # make -n after a complete run has nothing to do but the dry-run notes.
 if $M -n suffusion | grep -E "bin/(flow|detach|transport|relax|pack|compress) " ; then fail "make -n would rerun finished stages"; fi
 
