@@ -30,7 +30,8 @@ define seed_rule
 seed-$(1):
 	+$(SUB) -f $(PIPE_DIR)suffusion.mk EXP=$(EXP) OUT=$(call seed_dir,$(1)) BIN=$(BIN) SEED=$(1) \
 	  suffusion $(if $(filter $(1),$(firstword $(SEEDS))),method-figures)
-	+$(SUB) -f $(PIPE_DIR)triaxial.mk EXP=$(EXP) SUFFUSION_OUT=$(call seed_dir,$(1)) BIN=$(BIN) THREADS=$(TRIAXIAL_THREADS) \
+	+$(SUB) -f $(PIPE_DIR)triaxial.mk EXP=$(EXP) SUFFUSION_OUT=$(call seed_dir,$(1)) OUT=$(call seed_dir,$(1))/triaxial \
+	  BIN=$(BIN) THREADS=$(TRIAXIAL_THREADS) \
 	  STATES="$(call seed_dir,$(1))/compress.h5 $$$$(for g in $(TRIAXIAL_GRADIENTS); do \
 	    f=$(call seed_dir,$(1))/g$$$$g/final.h5; [ -f $$$$f ] && echo $$$$f; done)"
 endef
