@@ -6,6 +6,7 @@
 
 #include "analyse_registry.h"
 #include "analysis.h"
+#include "csv_table.h"
 #include "errors.h"
 #include "state_io.h"
 #include "tool.h"
@@ -57,14 +58,26 @@ void run_extraction_table(const AnalyseJob& j) {
       throw InputError(in + " / " + d + ": " + e.what());
     }
   }
-  write_text_atomic(j.out, extraction_table_csv(rows));
+  const std::string table = extraction_table_csv(rows);
+  write_text_atomic(j.out, table);
   if (!j.plotting()) return;
   const std::string& out = j.out;
+  // The eroded-mass curve starts at (i = 0, 0, 0), before any extraction: that point goes to the
+  // plot's own data file only (--out keeps one row per extraction).
+  const CsvTable t = CsvTable::parse(table, out);
+  std::ostringstream em;
+  em << "0,0,0\n";
+  for (size_t r = 0; r < t.rows(); ++r)
+    em << t.text(r, "gradient") << "," << t.text(r, "Me_cum_over_M0") << "," << t.text(r, "Mea_cum_over_M0") << "\n";
+  const std::string em_csv = j.stem + "_eroded_mass.csv";
+  j.write("<stem>_eroded_mass.csv", em_csv, em.str());
   plot_png(j.stem + "_eroded_mass.png",
            {"Cumulative eroded mass against hydraulic gradient (paper Fig. 6)", "hydraulic gradient i (-)",
             "eroded mass / initial fines mass (-)", false, false,
-            {j.series("--out", out, "gradient", "Me_cum_over_M0", "M_e/M0 (all eroded)", "linespoints"),
-             j.series("--out", out, "gradient", "Mea_cum_over_M0", "M_ea/M0 (active eroded)", "linespoints")}});
+            {j.series("<stem>_eroded_mass.csv", em_csv, "gradient", "Me_cum_over_M0", "M_e/M0 (all eroded)",
+                      "linespoints"),
+             j.series("<stem>_eroded_mass.csv", em_csv, "gradient", "Mea_cum_over_M0", "M_ea/M0 (active eroded)",
+                      "linespoints")}});
   plot_png(j.stem + "_strain_porosity.png",
            {"Volumetric strain and porosity against eroded active mass (paper Fig. 8)",
             "eroded active mass / initial fines mass (-)", "(-)", false, false,
@@ -208,8 +221,10 @@ AnalyseModule module_value() {
 AnalyseModule module_extraction_table() {
   return {"extraction_table",
           "the suffusion summary, one row per extraction (inputs: the relaxed states in order); plots "
-          "<stem>_eroded_mass.png (Fig. 6), <stem>_strain_porosity.png (Fig. 8)",
-          {{"--out", extraction_table_columns(), "one row per extraction"}},
+          "<stem>_eroded_mass.png (Fig. 6, from i = 0), <stem>_strain_porosity.png (Fig. 8)",
+          {{"--out", extraction_table_columns(), "one row per extraction"},
+           {"<stem>_eroded_mass.csv", {"gradient", "Me_cum_over_M0", "Mea_cum_over_M0"},
+            "the point i = 0 (nothing eroded), then one row per extraction: the data of <stem>_eroded_mass.png"}},
           run_extraction_table};
 }
 
