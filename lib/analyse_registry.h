@@ -69,6 +69,7 @@ AnalyseModule module_detach_margin();
 AnalyseModule module_export();
 AnalyseModule module_report();
 AnalyseModule module_markdown();
+AnalyseModule module_sweep();         // lib/analyse_sweep.cpp
 
 // --- helpers shared by the modules ----------------------------------------------------------------
 std::string stem_of(const std::string& out);

@@ -38,8 +38,10 @@ size_t column_number(const std::string& csv, const std::string& name) {
 }  // namespace
 
 void plot_png(const std::string& png, const PlotSpec& spec) {
-  std::vector<std::pair<size_t, size_t>> cols;  // resolved before anything is written
-  for (const auto& s : spec.series) cols.emplace_back(column_number(s.csv, s.x), column_number(s.csv, s.y));
+  std::vector<std::string> cols;  // "x:y[:yerr]", resolved before anything is written
+  for (const auto& s : spec.series)
+    cols.push_back(std::to_string(column_number(s.csv, s.x)) + ":" + std::to_string(column_number(s.csv, s.y)) +
+                   (s.yerr.empty() ? "" : ":" + std::to_string(column_number(s.csv, s.yerr))));
   const std::string tmp = png + ".tmp." + std::to_string(::getpid()) + ".png";
   std::ostringstream g;
   g << "set terminal pngcairo size 900,600 noenhanced font ',11'\n"
@@ -50,13 +52,14 @@ void plot_png(const std::string& png, const PlotSpec& spec) {
     << "set xlabel " << quote(spec.xlabel) << "\nset ylabel " << quote(spec.ylabel) << "\n";
   if (spec.logx) g << "set logscale x\n";
   if (spec.logy) g << "set logscale y\n";
+  if (spec.pad) g << "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
   g << "plot ";
   for (size_t k = 0; k < spec.series.size(); ++k) {
     const auto& s = spec.series[k];
     // a style that sets its own colour or dash pattern (e.g. a marker line) keeps them
     const bool own_colour = s.style.find("lc ") != std::string::npos;
     const bool own_dash = s.style.find("dt ") != std::string::npos;
-    g << (k ? ", " : "") << quote(s.csv) << " using " << cols[k].first << ":" << cols[k].second << " with " << s.style
+    g << (k ? ", " : "") << quote(s.csv) << " using " << cols[k] << " with " << s.style
       << " lw 2";
     if (!own_colour) g << " lc rgb " << quote(kColours[k % kNColours]);
     if (!own_dash) g << " dt " << (k / kNColours + 1);

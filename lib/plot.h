@@ -12,14 +12,19 @@ struct PlotSeries {
   std::string x, y;        // column names, resolved against the file's header when plotting
   std::string title;       // legend entry
   std::string style = "linespoints";
+  std::string yerr = "";   // optional column of the y error (e.g. an sd): drawn with a style such as
+                           // "yerrorbars" (gnuplot's using x:y:yerr); a blank cell draws no bar
 };
 
 struct PlotSpec {
   std::string title, xlabel, ylabel;
   bool logx = false, logy = false;
   std::vector<PlotSeries> series;
+  bool pad = false;        // 5 % of the plot's width and height free at each end of both axes (points
+                           // and error bars at the data's extremes stay visible)
 };
 
+// An empty series title leaves it out of the key.
 // Throws InputError if a series names a column its CSV does not have, RuntimeFailure if gnuplot is
 // missing or fails (nothing is left at `png` then).
 void plot_png(const std::string& png, const PlotSpec& spec);

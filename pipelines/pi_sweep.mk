@@ -8,7 +8,8 @@
 #
 # FACTORS lists F:rate pairs (rate = the servo.max_strain_rate to use, 10/F for the default cap).
 # Folders: $(OUT)/f<F>_s<seed>/ with the layout of suffusion.mk (summary.csv). Then
-# `bin/analyse --set analyse.what=...` tabulates them (see README, "Scale").
+#   make -f pipelines/pi_sweep.mk table [OUT=...] [FACTORS=...] [SEEDS=...]
+# tabulates them (analyse.what=sweep, lib/analyse_sweep.cpp; not a prerequisite of sweep).
 include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
 OUT ?= $(ROOT)/runs/pi_sweep
 FACTORS ?= 30:0.3333 100:0.1 300:0.03333
@@ -33,3 +34,20 @@ case-$(1)_$(2):
 	  PACK_SET="--set pack.diameter_scale=$(1)" DEM_SET="--set servo.max_strain_rate=$(call rate_for,$(1))" suffusion
 endef
 $(foreach f,$(FACTORS),$(foreach s,$(SEEDS),$(eval $(call case_rule,$(call f_of,$(f)),$(s)))))
+
+# The sweep's table, chart and Pi groups: $(OUT)/pi_sweep.csv (one row per case), pi_sweep_by_Pi.csv
+# (mean, sd, n per Pi) and pi_sweep.png (onsets against Pi, log x), made by analyse.what=sweep from
+# the cases' compress.h5. Cases without summary.csv yet (running, failed or not run) are named on
+# stderr and left out; no finished case at all is an error. Always rewritten (--force).
+CASE_DIRS = $(foreach c,$(CASES),$(OUT)/f$(subst _,_s,$(c)))
+.PHONY: table
+table:
+	@ins=(); missing=; \
+	for d in $(CASE_DIRS); do \
+	  if [ -s "$$d/summary.csv" ] && [ -s "$$d/compress.h5" ]; then ins+=(--in "$$d/compress.h5"); else missing="$$missing $$d"; fi; \
+	done; \
+	[ -z "$$missing" ] || echo "table: not finished, left out:$$missing" >&2; \
+	[ $${#ins[@]} -gt 0 ] || { echo "table: no finished case under $(OUT)" >&2; exit 1; }; \
+	echo "$(BIN)/analyse $${ins[*]} --out $(OUT)/pi_sweep.csv --force --quiet --set analyse.what=sweep"; \
+	"$(BIN)/analyse" "$${ins[@]}" --out "$(OUT)/pi_sweep.csv" --force --quiet --set analyse.what=sweep
+	@echo "table: $(OUT)/pi_sweep.csv $(OUT)/pi_sweep_by_Pi.csv $(OUT)/pi_sweep.png"
