@@ -433,7 +433,10 @@ void sec_targets(std::ostream& o, const std::vector<TargetRow>& rows) {
   o << "## Targets: the paper's values with our tolerances, pass or fail\n\n"
     << "Ours is the mean ± sd over the seeds where seeds exist; shape rows are numeric proxies computed\n"
     << "from run A's curves (volumetric strain compression positive: contraction is ε_v > 0). A row whose\n"
-    << "sample was not run says so. The same rows are in `targets.csv`.\n\n"
+    << "sample was not run says so. A row judged on a mean over seeds passes when the mean and both\n"
+    << "ends of mean ± its standard error (sd/√n) meet the tolerance, fails when the mean does not, and is\n"
+    << "`unsure` in between: the mean meets it but the seeds scatter too much to say so. The same rows are\n"
+    << "in `targets.csv`.\n\n"
     << "| quantity | paper | tolerance | ours | verdict |\n|---|---|---|---|---|\n";
   for (const auto& r : rows)
     o << "| " << r.quantity << " | " << r.paper << " | " << r.tolerance << " | " << r.ours << " | " << r.verdict << " |\n";

@@ -36,13 +36,23 @@ MeanSd seed_column(const TargetInputs& in, const std::string& col) {
   return mean_sd(v);
 }
 
+// The verdict on a mean over seeds: "pass" when the mean and both ends of mean ± its standard error
+// (sd / sqrt(n)) meet the tolerance, "fail" when the mean does not, "unsure" in between (the mean
+// meets it, but the seeds scatter too much to say so).
+std::string verdict_of(const MeanSd& m, const std::function<bool(double)>& ok) {
+  if (!ok(m.mean)) return "fail";
+  if (m.n < 2 || !std::isfinite(m.sd)) return "pass";
+  const double se = m.sd / std::sqrt(static_cast<double>(m.n));
+  return ok(m.mean - se) && ok(m.mean + se) ? "pass" : "unsure";
+}
+
 // A row judged on the mean of a seeds.csv column.
 TargetRow seed_row(const TargetInputs& in, const std::string& quantity, const std::string& paper,
                    const std::string& tolerance, const std::string& col, double scale, const char* unit,
                    const std::function<bool(double)>& ok) {
   const MeanSd m = seed_column(in, col);
   if (m.n == 0) return {quantity, paper, tolerance, kNotRun, kNotRun};
-  return {quantity, paper, tolerance, ours_of(m, scale, unit), ok(m.mean) ? "pass" : "fail"};
+  return {quantity, paper, tolerance, ours_of(m, scale, unit), verdict_of(m, ok)};
 }
 
 TargetRow large_strain_row(const TargetInputs& in) {
@@ -64,7 +74,8 @@ TargetRow onset_row(const TargetInputs& in) {
   if (m.n == 0) return {q, paper, tol, "never passed (" + std::to_string(n) + (n == 1 ? " seed)" : " seeds)"), "fail"};
   std::string ours = ours_of(m, 1, "");
   if (m.n < n) ours += "; never passed in " + std::to_string(n - m.n) + " of " + std::to_string(n) + " seeds";
-  return {q, paper, tol, ours, m.n == n && m.mean >= 0.8 - 1e-12 && m.mean <= 1.4 + 1e-12 ? "pass" : "fail"};
+  if (m.n < n) return {q, paper, tol, ours, "fail"};
+  return {q, paper, tol, ours, verdict_of(m, [](double g) { return g >= 0.8 - 1e-12 && g <= 1.4 + 1e-12; })};
 }
 
 TargetRow group2_peak_row(const TargetInputs& in) {

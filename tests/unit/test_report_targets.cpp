@@ -40,6 +40,32 @@ CsvTable hand_made_seeds() {
 }
 }  // namespace
 
+// Seeds at 0.4, 2.0 and 0.4: the mean 0.93 is inside 0.8-1.4 but mean ± se (0.53) is not: unsure.
+// Seeds at 0.9, 1.1, 1.3: 1.1 ± 0.115, inside: pass. Seeds at 0.4, 0.6, 0.5: 0.5, outside: fail.
+TEST(ReportTargets, MeanInsideButSeedsScatterIsUnsure) {
+  for (const auto& [cells, verdict] : std::vector<std::pair<std::vector<const char*>, const char*>>{
+           {{"0.4", "2.0", "0.4"}, "unsure"}, {{"0.9", "1.1", "1.3"}, "pass"}, {{"0.4", "0.6", "0.5"}, "fail"}}) {
+    std::string header;
+    for (const auto& c : seed_columns()) header += (header.empty() ? "" : ",") + c;
+    std::string text = header + "\n";
+    int k = 0;
+    for (const char* v : cells) {
+      std::string line;
+      for (const auto& c : seed_columns()) {
+        std::string cell;
+        if (c == "seed_folder") cell = k == 0 ? "." : "seed" + std::to_string(k + 1);
+        if (c == "onset_gradient") cell = v;
+        line += (c == "seed_folder" ? "" : ",") + cell;
+      }
+      text += line + "\n";
+      ++k;
+    }
+    TargetInputs in;
+    in.seeds = CsvTable::parse(text, "seeds.csv");
+    EXPECT_EQ(row(evaluate_targets(in), "gradient where M_ea/M0 passes").verdict, verdict) << cells[0];
+  }
+}
+
 TEST(ReportTargets, PassFailAndNotRun) {
   TargetInputs in;
   in.seeds = hand_made_seeds();
@@ -49,7 +75,7 @@ TEST(ReportTargets, PassFailAndNotRun) {
   EXPECT_EQ(ne.ours, "37.6° ± 0.5657° (2 seeds)");
   const auto& g1 = row(rows, "group 1 (i ≤ 1): porosity");
   EXPECT_EQ(g1.verdict, "fail");  // mean 0.445, outside 0.46 ± 0.01
-  EXPECT_EQ(row(rows, "gradient where M_ea/M0 passes").verdict, "pass");  // mean 1.1
+  EXPECT_EQ(row(rows, "gradient where M_ea/M0 passes").verdict, "pass");  // 1.1 ± 0.1 (se): inside 0.8-1.4
   for (const char* q : {"group 2 (i > 1): porosity", "group 2 (i > 1): peak", "group 1 shape", "group 2 shape",
                         "LS (n", "large-strain q/p", "n at critical state"}) {
     EXPECT_EQ(row(rows, q).verdict, "not run") << q;
