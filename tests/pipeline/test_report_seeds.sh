@@ -39,7 +39,7 @@ stats = {r["quantity"]: r for r in csv.DictReader(open(run + "/seed_stats.csv"))
 assert stats["NE_peak_friction_angle_deg"]["n"] == "2" and stats["NE_peak_friction_angle_deg"]["sd"], stats
 targets = list(csv.DictReader(open(run + "/targets.csv")))
 assert len(targets) == 15, len(targets)
-assert all(t["verdict"] in ("pass", "fail", "not run") for t in targets), targets
+assert all(t["verdict"] in ("pass", "unsure", "fail", "not run") for t in targets), targets
 ls = [t for t in targets if t["quantity"].startswith("LS")][0]
 assert ls["verdict"] == "not run", ls
 ne = [t for t in targets if t["quantity"] == "NE peak friction angle"][0]
