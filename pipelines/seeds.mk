@@ -16,6 +16,9 @@ OUT ?= $(ROOT)/runs/$(notdir $(EXP))
 SEEDS ?= 1 2 3
 TRIAXIAL_GRADIENTS ?=
 TRIAXIAL_THREADS ?= 1
+# Threads per tool call. The seeds run side by side, so one thread each: two 2-thread OpenMP runs on
+# two cores spin against each other (a 10,000-particle compress ran more than 3 times slower).
+THREADS ?= 1
 seed_dir = $(if $(filter $(1),$(firstword $(SEEDS))),$(OUT),$(OUT)/seed$(1))
 SUB = $(MAKE) --no-print-directory
 
@@ -28,7 +31,7 @@ print-seeds:
 # The sub-makes decide what is up to date; this rule only orders suffusion before triaxial.
 define seed_rule
 seed-$(1):
-	+$(SUB) -f $(PIPE_DIR)suffusion.mk EXP=$(EXP) OUT=$(call seed_dir,$(1)) BIN=$(BIN) SEED=$(1) \
+	+$(SUB) -f $(PIPE_DIR)suffusion.mk EXP=$(EXP) OUT=$(call seed_dir,$(1)) BIN=$(BIN) SEED=$(1) THREADS=$(THREADS) \
 	  suffusion $(if $(filter $(1),$(firstword $(SEEDS))),method-figures)
 	+$(SUB) -f $(PIPE_DIR)triaxial.mk EXP=$(EXP) SUFFUSION_OUT=$(call seed_dir,$(1)) OUT=$(call seed_dir,$(1))/triaxial \
 	  BIN=$(BIN) THREADS=$(TRIAXIAL_THREADS) \
