@@ -17,7 +17,7 @@ SEEDS ?= 1 2 3
 TRIAXIAL_GRADIENTS ?=
 TRIAXIAL_THREADS ?= 1
 # Threads per tool call. The seeds run side by side, so one thread each: two 2-thread OpenMP runs on
-# two cores spin against each other (a 10,000-particle compress ran more than 3 times slower).
+# two cores spin against each other (session 3 saw two 10,000-particle compresses crawl that way).
 THREADS ?= 1
 seed_dir = $(if $(filter $(1),$(firstword $(SEEDS))),$(OUT),$(OUT)/seed$(1))
 SUB = $(MAKE) --no-print-directory
