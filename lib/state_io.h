@@ -9,6 +9,11 @@
 // Notes: needs HDF5 >= 1.10.5 (serial C library). Not thread-safe (the serial HDF5 library is not):
 // call from one thread at a time. Both functions switch off HDF5's automatic error-stack printing
 // (H5Eset_auto2) for the process, so errors surface only as our exceptions.
+//
+// Implementation: state_io_writer.cpp (layout, write_state_atomic), state_io_reader.cpp (checked
+// reads, read_state), state_io_validate.h/.cpp (checks of a State before writing and of the values
+// read), state_io_hdf5.h (HDF5 handles and types; the only header that includes hdf5.h),
+// state_io_atomic.h/.cpp (temporary file, fsync, rename), state_io_sha256.cpp (SHA-256).
 #pragma once
 #include <string>
 
