@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "amg.h"
 #include "config.h"
 #include "errors.h"
 
@@ -28,187 +29,161 @@ inline double jump(const Throat& th, const Vec3& grad_p, const Vec3& L) {
   return grad_p[0] * th.shift[0] * L[0] + grad_p[1] * th.shift[1] * L[1] + grad_p[2] * th.shift[2] * L[2];
 }
 
-// ---- Smoothed-aggregation algebraic multigrid, used as the preconditioner of CG (solver = "amg").
-using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
-
-struct AmgLevel {
-  SpMat A, P, R;            // operator, prolongation (fine x coarse), restriction = P^T
-  Eigen::VectorXd invdiag;
+// The pressure system of a network (pore 0 fixed, p = 0): the lower triangle and diagonal of the
+// symmetric matrix as triplets (rows ti, columns tj, values tx) and the right-hand side.
+struct PressureSystem {
+  int n = 0;
+  std::vector<int> ti, tj;
+  std::vector<double> tx, rhs;
 };
 
-void gauss_seidel(const SpMat& A, const Eigen::VectorXd& invd, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                  bool forward) {
-  const int n = static_cast<int>(A.rows());
-  const int* outer = A.outerIndexPtr();
-  const int* inner = A.innerIndexPtr();
-  const double* val = A.valuePtr();
-  for (int k = 0; k < n; ++k) {
-    const int i = forward ? k : n - 1 - k;
-    double s = b[i];
-    for (int q = outer[i]; q < outer[i + 1]; ++q)
-      if (inner[q] != i) s -= val[q] * x[inner[q]];
-    x[i] = s * invd[i];
+PressureSystem assemble(const PoreNetwork& net, const Vec3& grad_p) {
+  PressureSystem sys;
+  const int n = sys.n = static_cast<int>(net.pores.size());
+  const Vec3 L = net.edges;
+  // Assembly: diagonal accumulated, off-diagonal (lower) as triplets; pore 0 fixed (p = 0).
+  std::vector<double> diag(n, 0.0);
+  std::vector<double>& rhs = sys.rhs;
+  rhs.assign(n, 0.0);
+  std::vector<int>& ti = sys.ti;
+  std::vector<int>& tj = sys.tj;
+  std::vector<double>& tx = sys.tx;
+  const size_t nth = net.throats.size();
+  ti.reserve(nth + n);
+  tj.reserve(nth + n);
+  tx.reserve(nth + n);
+  for (const Throat& th : net.throats) {
+    const double c = th.conductance / th.length;
+    const int a = th.pore[0], b = th.pore[1];
+    const double J = jump(th, grad_p, L);
+    rhs[a] += c * J;
+    rhs[b] -= c * J;
+    if (a == b) continue;
+    diag[a] += c;
+    diag[b] += c;
+    if (a == 0 || b == 0) continue;
+    ti.push_back(std::max(a, b));
+    tj.push_back(std::min(a, b));
+    tx.push_back(-c);
   }
+  for (int i = 0; i < n; ++i)
+    if (!(diag[i] > 0)) throw RuntimeFailure("solve_pressure: pore " + std::to_string(i) + " has no conductance");
+  diag[0] = 1.0;
+  rhs[0] = 0.0;
+  for (int i = 0; i < n; ++i) {
+    ti.push_back(i);
+    tj.push_back(i);
+    tx.push_back(diag[i]);
+  }
+  return sys;
 }
 
-class Amg {
- public:
-  void build(const SpMat& A0, double theta, int coarse_size) {
-    SpMat A = A0;
-    while (A.rows() > coarse_size && levels_.size() < 25) {
-      const int n = static_cast<int>(A.rows());
-      Eigen::VectorXd d = A.diagonal();
-      // Aggregation on strong connections |a_ij| >= theta sqrt(a_ii a_jj).
-      std::vector<int> agg(n, -1);
-      int na = 0;
-      auto strong = [&](int i, int j, double v) { return j != i && std::abs(v) >= theta * std::sqrt(d[i] * d[j]); };
-      for (int i = 0; i < n; ++i) {
-        if (agg[i] >= 0) continue;
-        bool free = true;
-        for (SpMat::InnerIterator it(A, i); it; ++it)
-          if (strong(i, static_cast<int>(it.col()), it.value()) && agg[it.col()] >= 0) { free = false; break; }
-        if (!free) continue;
-        agg[i] = na;
-        for (SpMat::InnerIterator it(A, i); it; ++it)
-          if (strong(i, static_cast<int>(it.col()), it.value())) agg[it.col()] = na;
-        ++na;
-      }
-      std::vector<int> first = agg;
-      for (int i = 0; i < n; ++i) {
-        if (first[i] >= 0) continue;
-        int best = -1;
-        double bv = 0;
-        for (SpMat::InnerIterator it(A, i); it; ++it) {
-          int j = static_cast<int>(it.col());
-          if (strong(i, j, it.value()) && first[j] >= 0 && std::abs(it.value()) > bv) {
-            bv = std::abs(it.value());
-            best = first[j];
-          }
-        }
-        agg[i] = best >= 0 ? best : na++;
-      }
-      if (na > 0.8 * n || na < 1) break;  // coarsening stalled
-      std::vector<Eigen::Triplet<double>> trip;
-      trip.reserve(n);
-      for (int i = 0; i < n; ++i) trip.emplace_back(i, agg[i], 1.0);
-      SpMat T(n, na);
-      T.setFromTriplets(trip.begin(), trip.end());
-      Eigen::VectorXd invd = d.cwiseInverse();
-      // Spectral radius of D^-1 A by a few power iterations; omega = 4 / (3 rho).
-      Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
-      double rho = 2.0;
-      for (int k = 0; k < 12; ++k) {
-        Eigen::VectorXd w = invd.asDiagonal() * (A * v);
-        rho = w.norm() / v.norm();
-        v = w / w.norm();
-      }
-      const double omega = 4.0 / (3.0 * std::max(rho, 1e-30));
-      SpMat P;
-      {
-        // Filtered operator: strong off-diagonal couplings only, weak ones lumped onto the diagonal.
-        std::vector<Eigen::Triplet<double>> ft;
-        ft.reserve(A.nonZeros());
-        for (int i = 0; i < n; ++i) {
-          double dl = 0;
-          for (SpMat::InnerIterator it(A, i); it; ++it) {
-            int j = static_cast<int>(it.col());
-            if (j == i) dl += it.value();
-            else if (strong(i, j, it.value())) ft.emplace_back(i, j, it.value());
-            else dl += it.value();
-          }
-          ft.emplace_back(i, i, dl);
-        }
-        SpMat AF(n, n);
-        AF.setFromTriplets(ft.begin(), ft.end());
-        SpMat DA = invd.asDiagonal() * AF;
-        SpMat DAT = DA * T;
-        P = T - omega * DAT;
-        P.prune(1e-3, 1.0);
-      }
-      SpMat R = P.transpose();
-      SpMat AP = A * P;
-      SpMat Ac = R * AP;
-      levels_.push_back(AmgLevel{A, P, R, invd});
-      A = Ac;
-    }
-    if (levels_.empty()) levels_.push_back(AmgLevel{A, SpMat(), SpMat(), A.diagonal().cwiseInverse()});
-    coarse_ = Eigen::SparseMatrix<double>(A);
-    coarse_solver_.compute(coarse_);
-    if (coarse_solver_.info() != Eigen::Success) throw RuntimeFailure("solve_pressure: AMG coarse factorisation failed");
-    coarse_level_ = static_cast<int>(levels_.size());
-    if (levels_.back().P.size() == 0) coarse_level_ = 0;
+// Both triangles of the system as Eigen triplets.
+std::vector<Eigen::Triplet<double>> symmetric_triplets(const PressureSystem& sys) {
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(sys.tx.size() * 2);
+  for (size_t k = 0; k < sys.tx.size(); ++k) {
+    trip.emplace_back(sys.ti[k], sys.tj[k], sys.tx[k]);
+    if (sys.ti[k] != sys.tj[k]) trip.emplace_back(sys.tj[k], sys.ti[k], sys.tx[k]);
   }
-
-  // One V-cycle applied to b, result in x (x = M^-1 b). Work vectors are kept per level so that the
-  // large temporaries are not reallocated at every iteration.
-  void apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
-    if (bw_.size() != levels_.size() + 1) {
-      bw_.resize(levels_.size() + 1);
-      xw_.resize(levels_.size() + 1);
-      rw_.resize(levels_.size() + 1);
-    }
-    bw_[0] = b;
-    vcycle(0);
-    x = xw_[0];
-  }
-  int levels() const { return coarse_level_ + 1; }
-
- private:
-  void vcycle(int l) const {
-    if (l == coarse_level_) {
-      xw_[l] = coarse_solver_.solve(bw_[l]);
-      return;
-    }
-    const AmgLevel& L = levels_[l];
-    Eigen::VectorXd& x = xw_[l];
-    Eigen::VectorXd& r = rw_[l];
-    const Eigen::VectorXd& b = bw_[l];
-    x.setZero(b.size());
-    gauss_seidel(L.A, L.invdiag, b, x, true);
-    r.noalias() = L.A * x;
-    r = b - r;
-    bw_[l + 1].noalias() = L.R * r;
-    vcycle(l + 1);
-    x.noalias() += L.P * xw_[l + 1];
-    gauss_seidel(L.A, L.invdiag, b, x, false);
-  }
-
-  std::vector<AmgLevel> levels_;
-  mutable std::vector<Eigen::VectorXd> bw_, xw_, rw_;
-  Eigen::SparseMatrix<double> coarse_;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_solver_;
-  int coarse_level_ = 0;
-};
-
-// Preconditioned CG; returns iterations, throws if not converged.
-int pcg(const SpMat& A, const Amg& M, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tol, int maxit,
-        double* rel_residual) {
-  const double bn = b.norm();
-  x.setZero(b.size());
-  if (bn == 0) {
-    *rel_residual = 0;
-    return 0;
-  }
-  Eigen::VectorXd r = b, z, p, Ap(b.size());
-  M.apply(r, z);
-  p = z;
-  double rz = r.dot(z);
-  for (int k = 1; k <= maxit; ++k) {
-    Ap.noalias() = A * p;
-    const double alpha = rz / p.dot(Ap);
-    x += alpha * p;
-    r -= alpha * Ap;
-    *rel_residual = r.norm() / bn;
-    if (*rel_residual <= tol) return k;
-    M.apply(r, z);
-    const double rz1 = r.dot(z);
-    p = z + (rz1 / rz) * p;
-    rz = rz1;
-  }
-  throw RuntimeFailure("solve_pressure: AMG-preconditioned CG did not converge (relative residual " +
-                       std::to_string(*rel_residual) + ")");
+  return trip;
 }
 
+// Each solver fills p and sets t1 (end of the matrix set-up) and t2 (end of the factorisation or
+// preconditioner set-up), for the phase timings.
+void solve_cholmod(const PressureSystem& sys, std::vector<double>& p, double& t1, double& t2) {
+  const int n = sys.n;
+  cholmod_common cc;
+  cholmod_start(&cc);
+  cc.print = 0;
+  const size_t nnz = sys.tx.size();
+  cholmod_triplet* T = cholmod_allocate_triplet(n, n, nnz, -1, CHOLMOD_REAL, &cc);
+  if (!T) {
+    cholmod_finish(&cc);
+    throw RuntimeFailure("solve_pressure: CHOLMOD could not allocate the matrix");
+  }
+  std::copy(sys.ti.begin(), sys.ti.end(), static_cast<int*>(T->i));
+  std::copy(sys.tj.begin(), sys.tj.end(), static_cast<int*>(T->j));
+  std::copy(sys.tx.begin(), sys.tx.end(), static_cast<double*>(T->x));
+  T->nnz = nnz;
+  cholmod_sparse* A = cholmod_triplet_to_sparse(T, nnz, &cc);
+  cholmod_free_triplet(&T, &cc);
+  t1 = now_seconds();
+  cholmod_factor* F = A ? cholmod_analyze(A, &cc) : nullptr;
+  bool ok = F && cholmod_factorize(A, F, &cc) && cc.status == CHOLMOD_OK && F->minor == static_cast<size_t>(n);
+  t2 = now_seconds();
+  cholmod_dense* x = nullptr;
+  if (ok) {
+    cholmod_dense* bvec = cholmod_zeros(n, 1, CHOLMOD_REAL, &cc);
+    std::copy(sys.rhs.begin(), sys.rhs.end(), static_cast<double*>(bvec->x));
+    x = cholmod_solve(CHOLMOD_A, F, bvec, &cc);
+    cholmod_free_dense(&bvec, &cc);
+    if (x) std::copy(static_cast<double*>(x->x), static_cast<double*>(x->x) + n, p.begin());
+    else ok = false;
+  }
+  int status = cc.status;
+  cholmod_free_dense(&x, &cc);
+  cholmod_free_factor(&F, &cc);
+  cholmod_free_sparse(&A, &cc);
+  cholmod_finish(&cc);
+  if (!ok)
+    throw RuntimeFailure("solve_pressure: CHOLMOD failed (status " + std::to_string(status) +
+                         "); the flow matrix is not positive definite");
+}
+
+void solve_amg(const PressureSystem& sys, double cg_tolerance, std::vector<double>& p, double& t1, double& t2,
+               SolverStats* stats) {
+  const int n = sys.n;
+  std::vector<Eigen::Triplet<double>> trip = symmetric_triplets(sys);
+  AmgMatrix A(n, n);
+  A.setFromTriplets(trip.begin(), trip.end());
+  t1 = now_seconds();
+  Amg amg;
+  amg.build(A, 0.08, 400);
+  t2 = now_seconds();
+  Eigen::Map<const Eigen::VectorXd> bm(sys.rhs.data(), n);
+  Eigen::VectorXd b = bm, x;
+  double res = 0;
+  int it = amg_pcg(A, amg, b, x, cg_tolerance, 500, &res);
+  if (stats) {
+    stats->iterations = it;
+    stats->levels = amg.levels();
+    stats->residual = res;
+  }
+  std::copy(x.data(), x.data() + n, p.begin());
+}
+
+void solve_jacobi_cg(const PressureSystem& sys, double cg_tolerance, std::vector<double>& p, double& t1,
+                     double& t2, SolverStats* stats) {
+  const int n = sys.n;
+  Eigen::SparseMatrix<double> A(n, n);
+  std::vector<Eigen::Triplet<double>> trip = symmetric_triplets(sys);
+  A.setFromTriplets(trip.begin(), trip.end());
+  Eigen::Map<const Eigen::VectorXd> b(sys.rhs.data(), n);
+  Eigen::VectorXd x;
+  int iters = 0;
+  double err = 0;
+  bool conv = false;
+  {
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
+    cg.setTolerance(cg_tolerance);
+    cg.setMaxIterations(std::max(1000, 10 * n));
+    t1 = now_seconds();
+    cg.compute(A);
+    t2 = now_seconds();
+    x = cg.solve(b);
+    iters = static_cast<int>(cg.iterations());
+    err = cg.error();
+    conv = cg.info() == Eigen::Success;
+  }
+  if (stats) {
+    stats->iterations = iters;
+    stats->residual = err;
+  }
+  if (!conv)
+    throw RuntimeFailure("solve_pressure: conjugate gradient did not converge (residual " + std::to_string(err) + ")");
+  std::copy(x.data(), x.data() + n, p.begin());
+}
 }  // namespace
 
 void FlowParams::declare(ConfigSchema& s) {
@@ -261,142 +236,16 @@ NetworkOptions FlowParams::network_options() const {
 std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, const std::string& solver,
                                    double cg_tolerance, FlowTimings* timings, SolverStats* stats) {
   const int n = static_cast<int>(net.pores.size());
-  const Vec3 L = net.edges;
   std::vector<double> p(n, 0.0);
   if (n == 0) return p;
   double t0 = now_seconds();
-  // Assembly: diagonal accumulated, off-diagonal (lower) as triplets; pore 0 fixed (p = 0).
-  std::vector<double> diag(n, 0.0), rhs(n, 0.0);
-  std::vector<int> ti, tj;
-  std::vector<double> tx;
-  const size_t nth = net.throats.size();
-  ti.reserve(nth + n);
-  tj.reserve(nth + n);
-  tx.reserve(nth + n);
-  for (const Throat& th : net.throats) {
-    const double c = th.conductance / th.length;
-    const int a = th.pore[0], b = th.pore[1];
-    const double J = jump(th, grad_p, L);
-    rhs[a] += c * J;
-    rhs[b] -= c * J;
-    if (a == b) continue;
-    diag[a] += c;
-    diag[b] += c;
-    if (a == 0 || b == 0) continue;
-    ti.push_back(std::max(a, b));
-    tj.push_back(std::min(a, b));
-    tx.push_back(-c);
-  }
-  double dmax = 0;
-  for (int i = 0; i < n; ++i) dmax = std::max(dmax, diag[i]);
-  for (int i = 0; i < n; ++i)
-    if (!(diag[i] > 0)) throw RuntimeFailure("solve_pressure: pore " + std::to_string(i) + " has no conductance");
-  diag[0] = 1.0;
-  rhs[0] = 0.0;
-  for (int i = 0; i < n; ++i) {
-    ti.push_back(i);
-    tj.push_back(i);
-    tx.push_back(diag[i]);
-  }
+  const PressureSystem sys = assemble(net, grad_p);
   double t1 = now_seconds();
   double t2 = t1;
-
-  if (solver == "cholmod") {
-    cholmod_common cc;
-    cholmod_start(&cc);
-    cc.print = 0;
-    const size_t nnz = tx.size();
-    cholmod_triplet* T = cholmod_allocate_triplet(n, n, nnz, -1, CHOLMOD_REAL, &cc);
-    if (!T) {
-      cholmod_finish(&cc);
-      throw RuntimeFailure("solve_pressure: CHOLMOD could not allocate the matrix");
-    }
-    std::copy(ti.begin(), ti.end(), static_cast<int*>(T->i));
-    std::copy(tj.begin(), tj.end(), static_cast<int*>(T->j));
-    std::copy(tx.begin(), tx.end(), static_cast<double*>(T->x));
-    T->nnz = nnz;
-    cholmod_sparse* A = cholmod_triplet_to_sparse(T, nnz, &cc);
-    cholmod_free_triplet(&T, &cc);
-    t1 = now_seconds();
-    cholmod_factor* F = A ? cholmod_analyze(A, &cc) : nullptr;
-    bool ok = F && cholmod_factorize(A, F, &cc) && cc.status == CHOLMOD_OK && F->minor == static_cast<size_t>(n);
-    t2 = now_seconds();
-    cholmod_dense* x = nullptr;
-    if (ok) {
-      cholmod_dense* bvec = cholmod_zeros(n, 1, CHOLMOD_REAL, &cc);
-      std::copy(rhs.begin(), rhs.end(), static_cast<double*>(bvec->x));
-      x = cholmod_solve(CHOLMOD_A, F, bvec, &cc);
-      cholmod_free_dense(&bvec, &cc);
-      if (x) std::copy(static_cast<double*>(x->x), static_cast<double*>(x->x) + n, p.begin());
-      else ok = false;
-    }
-    int status = cc.status;
-    cholmod_free_dense(&x, &cc);
-    cholmod_free_factor(&F, &cc);
-    cholmod_free_sparse(&A, &cc);
-    cholmod_finish(&cc);
-    if (!ok)
-      throw RuntimeFailure("solve_pressure: CHOLMOD failed (status " + std::to_string(status) +
-                           "); the flow matrix is not positive definite");
-  } else if (solver == "amg") {
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(tx.size() * 2);
-    for (size_t k = 0; k < tx.size(); ++k) {
-      trip.emplace_back(ti[k], tj[k], tx[k]);
-      if (ti[k] != tj[k]) trip.emplace_back(tj[k], ti[k], tx[k]);
-    }
-    SpMat A(n, n);
-    A.setFromTriplets(trip.begin(), trip.end());
-    t1 = now_seconds();
-    Amg amg;
-    amg.build(A, 0.08, 400);
-    t2 = now_seconds();
-    Eigen::Map<const Eigen::VectorXd> bm(rhs.data(), n);
-    Eigen::VectorXd b = bm, x;
-    double res = 0;
-    int it = pcg(A, amg, b, x, cg_tolerance, 500, &res);
-    if (stats) {
-      stats->iterations = it;
-      stats->levels = amg.levels();
-      stats->residual = res;
-    }
-    std::copy(x.data(), x.data() + n, p.begin());
-  } else if (solver == "cg") {
-    Eigen::SparseMatrix<double> A(n, n);
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(tx.size() * 2);
-    for (size_t k = 0; k < tx.size(); ++k) {
-      trip.emplace_back(ti[k], tj[k], tx[k]);
-      if (ti[k] != tj[k]) trip.emplace_back(tj[k], ti[k], tx[k]);
-    }
-    A.setFromTriplets(trip.begin(), trip.end());
-    Eigen::Map<const Eigen::VectorXd> b(rhs.data(), n);
-    Eigen::VectorXd x;
-    int iters = 0;
-    double err = 0;
-    bool conv = false;
-    {
-      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-      cg.setTolerance(cg_tolerance);
-      cg.setMaxIterations(std::max(1000, 10 * n));
-      t1 = now_seconds();
-      cg.compute(A);
-      t2 = now_seconds();
-      x = cg.solve(b);
-      iters = static_cast<int>(cg.iterations());
-      err = cg.error();
-      conv = cg.info() == Eigen::Success;
-    }
-    if (stats) {
-      stats->iterations = iters;
-      stats->residual = err;
-    }
-    if (!conv)
-      throw RuntimeFailure("solve_pressure: conjugate gradient did not converge (residual " + std::to_string(err) + ")");
-    std::copy(x.data(), x.data() + n, p.begin());
-  } else {
-    throw ConfigError("flow.solver must be amg, cholmod or cg, got '" + solver + "'");
-  }
+  if (solver == "cholmod") solve_cholmod(sys, p, t1, t2);
+  else if (solver == "amg") solve_amg(sys, cg_tolerance, p, t1, t2, stats);
+  else if (solver == "cg") solve_jacobi_cg(sys, cg_tolerance, p, t1, t2, stats);
+  else throw ConfigError("flow.solver must be amg, cholmod or cg, got '" + solver + "'");
   double t3 = now_seconds();
   if (timings) {
     timings->assemble += t1 - t0;

@@ -9,7 +9,7 @@
 // right-hand side. The constant null space is removed by fixing p = 0 in pore 0 (the discarded row is
 // implied by the others). Solvers:
 //  - "amg" (default): conjugate gradient preconditioned by one V-cycle of smoothed-aggregation
-//    algebraic multigrid (aggregates of strongly coupled pores, |a_ij| >= 0.08 sqrt(a_ii a_jj);
+//    algebraic multigrid (lib/amg.h; aggregates of strongly coupled pores, |a_ij| >= 0.08 sqrt(a_ii a_jj);
 //    prolongation smoothed by one damped Jacobi step on the filtered operator; symmetric
 //    Gauss-Seidel smoothing; sparse LDL^T on the coarsest level), stopped at relative residual
 //    cg_tolerance (36-49 iterations from 5,000 to 50,000 spheres; cost close to linear).

@@ -1,0 +1,192 @@
+// Smoothed-aggregation algebraic multigrid and the CG it preconditions (lib/amg.h).
+#include "amg.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "errors.h"
+
+namespace suff {
+namespace {
+
+using SpMat = AmgMatrix;
+
+// Strong coupling |a_ij| >= theta sqrt(a_ii a_jj), i != j.
+inline bool strong(int i, int j, double v, const Eigen::VectorXd& d, double theta) {
+  return j != i && std::abs(v) >= theta * std::sqrt(d[i] * d[j]);
+}
+
+// Aggregate of every row (agg, size n); returns the number of aggregates.
+int aggregate(const SpMat& A, const Eigen::VectorXd& d, double theta, std::vector<int>& agg) {
+  const int n = static_cast<int>(A.rows());
+  agg.assign(n, -1);
+  int na = 0;
+  for (int i = 0; i < n; ++i) {
+    if (agg[i] >= 0) continue;
+    bool free = true;
+    for (SpMat::InnerIterator it(A, i); it; ++it)
+      if (strong(i, static_cast<int>(it.col()), it.value(), d, theta) && agg[it.col()] >= 0) { free = false; break; }
+    if (!free) continue;
+    agg[i] = na;
+    for (SpMat::InnerIterator it(A, i); it; ++it)
+      if (strong(i, static_cast<int>(it.col()), it.value(), d, theta)) agg[it.col()] = na;
+    ++na;
+  }
+  std::vector<int> first = agg;
+  for (int i = 0; i < n; ++i) {
+    if (first[i] >= 0) continue;
+    int best = -1;
+    double bv = 0;
+    for (SpMat::InnerIterator it(A, i); it; ++it) {
+      int j = static_cast<int>(it.col());
+      if (strong(i, j, it.value(), d, theta) && first[j] >= 0 && std::abs(it.value()) > bv) {
+        bv = std::abs(it.value());
+        best = first[j];
+      }
+    }
+    agg[i] = best >= 0 ? best : na++;
+  }
+  return na;
+}
+
+// Prolongation P = (I - omega D^-1 A_F) T of the aggregates, small entries pruned.
+SpMat smoothed_prolongation(const SpMat& A, const Eigen::VectorXd& d, const Eigen::VectorXd& invd, double theta,
+                            const std::vector<int>& agg, int na) {
+  const int n = static_cast<int>(A.rows());
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(n);
+  for (int i = 0; i < n; ++i) trip.emplace_back(i, agg[i], 1.0);
+  SpMat T(n, na);
+  T.setFromTriplets(trip.begin(), trip.end());
+  // Spectral radius of D^-1 A by a few power iterations; omega = 4 / (3 rho).
+  Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
+  double rho = 2.0;
+  for (int k = 0; k < 12; ++k) {
+    Eigen::VectorXd w = invd.asDiagonal() * (A * v);
+    rho = w.norm() / v.norm();
+    v = w / w.norm();
+  }
+  const double omega = 4.0 / (3.0 * std::max(rho, 1e-30));
+  // Filtered operator: strong off-diagonal couplings only, weak ones lumped onto the diagonal.
+  std::vector<Eigen::Triplet<double>> ft;
+  ft.reserve(A.nonZeros());
+  for (int i = 0; i < n; ++i) {
+    double dl = 0;
+    for (SpMat::InnerIterator it(A, i); it; ++it) {
+      int j = static_cast<int>(it.col());
+      if (j == i) dl += it.value();
+      else if (strong(i, j, it.value(), d, theta)) ft.emplace_back(i, j, it.value());
+      else dl += it.value();
+    }
+    ft.emplace_back(i, i, dl);
+  }
+  SpMat AF(n, n);
+  AF.setFromTriplets(ft.begin(), ft.end());
+  SpMat DA = invd.asDiagonal() * AF;
+  SpMat DAT = DA * T;
+  SpMat P = T - omega * DAT;
+  P.prune(1e-3, 1.0);
+  return P;
+}
+
+void gauss_seidel(const SpMat& A, const Eigen::VectorXd& invd, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                  bool forward) {
+  const int n = static_cast<int>(A.rows());
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  for (int k = 0; k < n; ++k) {
+    const int i = forward ? k : n - 1 - k;
+    double s = b[i];
+    for (int q = outer[i]; q < outer[i + 1]; ++q)
+      if (inner[q] != i) s -= val[q] * x[inner[q]];
+    x[i] = s * invd[i];
+  }
+}
+
+}  // namespace
+
+void Amg::build(const AmgMatrix& A0, double theta, int coarse_size) {
+  SpMat A = A0;
+  while (A.rows() > coarse_size && levels_.size() < 25) {
+    const int n = static_cast<int>(A.rows());
+    Eigen::VectorXd d = A.diagonal();
+    std::vector<int> agg;
+    const int na = aggregate(A, d, theta, agg);
+    if (na > 0.8 * n || na < 1) break;  // coarsening stalled
+    Eigen::VectorXd invd = d.cwiseInverse();
+    SpMat P = smoothed_prolongation(A, d, invd, theta, agg, na);
+    SpMat R = P.transpose();
+    SpMat AP = A * P;
+    SpMat Ac = R * AP;
+    levels_.push_back(Level{A, P, R, invd});
+    A = Ac;
+  }
+  if (levels_.empty()) levels_.push_back(Level{A, SpMat(), SpMat(), A.diagonal().cwiseInverse()});
+  coarse_ = Eigen::SparseMatrix<double>(A);
+  coarse_solver_.compute(coarse_);
+  if (coarse_solver_.info() != Eigen::Success) throw RuntimeFailure("solve_pressure: AMG coarse factorisation failed");
+  coarse_level_ = static_cast<int>(levels_.size());
+  if (levels_.back().P.size() == 0) coarse_level_ = 0;
+}
+
+void Amg::apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+  if (bw_.size() != levels_.size() + 1) {
+    bw_.resize(levels_.size() + 1);
+    xw_.resize(levels_.size() + 1);
+    rw_.resize(levels_.size() + 1);
+  }
+  bw_[0] = b;
+  vcycle(0);
+  x = xw_[0];
+}
+
+void Amg::vcycle(int l) const {
+  if (l == coarse_level_) {
+    xw_[l] = coarse_solver_.solve(bw_[l]);
+    return;
+  }
+  const Level& L = levels_[l];
+  Eigen::VectorXd& x = xw_[l];
+  Eigen::VectorXd& r = rw_[l];
+  const Eigen::VectorXd& b = bw_[l];
+  x.setZero(b.size());
+  gauss_seidel(L.A, L.invdiag, b, x, true);
+  r.noalias() = L.A * x;
+  r = b - r;
+  bw_[l + 1].noalias() = L.R * r;
+  vcycle(l + 1);
+  x.noalias() += L.P * xw_[l + 1];
+  gauss_seidel(L.A, L.invdiag, b, x, false);
+}
+
+int amg_pcg(const AmgMatrix& A, const Amg& M, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tol, int maxit,
+            double* rel_residual) {
+  const double bn = b.norm();
+  x.setZero(b.size());
+  if (bn == 0) {
+    *rel_residual = 0;
+    return 0;
+  }
+  Eigen::VectorXd r = b, z, p, Ap(b.size());
+  M.apply(r, z);
+  p = z;
+  double rz = r.dot(z);
+  for (int k = 1; k <= maxit; ++k) {
+    Ap.noalias() = A * p;
+    const double alpha = rz / p.dot(Ap);
+    x += alpha * p;
+    r -= alpha * Ap;
+    *rel_residual = r.norm() / bn;
+    if (*rel_residual <= tol) return k;
+    M.apply(r, z);
+    const double rz1 = r.dot(z);
+    p = z + (rz1 / rz) * p;
+    rz = rz1;
+  }
+  throw RuntimeFailure("solve_pressure: AMG-preconditioned CG did not converge (relative residual " +
+                       std::to_string(*rel_residual) + ")");
+}
+
+}  // namespace suff

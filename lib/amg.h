@@ -1,0 +1,55 @@
+// Aggregation algebraic multigrid (AMG), used as the preconditioner of the conjugate gradient that
+// solves the PFV pressure system when flow.solver = "amg" (the default; lib/flow_solver.h).
+//
+// Smoothed aggregation, built once per matrix A (symmetric positive definite, e.g. the pore network's
+// conductance matrix with one pressure fixed):
+//  - strong coupling of i and j: |a_ij| >= theta sqrt(a_ii a_jj) (theta = 0.08 in solve_pressure);
+//  - aggregates: a pore none of whose strong neighbours is aggregated yet starts an aggregate with
+//    them (first pass, in row order); every remaining pore joins the first-pass aggregate of its most
+//    strongly coupled neighbour, or forms an aggregate of its own;
+//  - prolongation P = (I - omega D^-1 A_F) T: T the 0/1 aggregate matrix, A_F the filtered operator
+//    (strong off-diagonal couplings only, the weak ones lumped onto the diagonal), omega = 4 / (3 rho)
+//    with rho the spectral radius of D^-1 A (12 power iterations); entries below 1e-3 pruned;
+//  - coarse operator R A P with R = P^T; levels are added until at most coarse_size unknowns remain,
+//    coarsening stalls (more than 0.8 n aggregates) or 25 levels exist; the coarsest level is solved by
+//    sparse LDL^T (Eigen SimplicialLDLT).
+// apply() is one V-cycle: a forward Gauss-Seidel sweep, coarse-grid correction, a backward sweep, so
+// the preconditioner is symmetric, as CG requires. Deterministic (no threads, fixed orders).
+#pragma once
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <vector>
+
+namespace suff {
+
+using AmgMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+class Amg {
+ public:
+  // Builds the hierarchy of A (see above). Throws RuntimeFailure if the coarsest factorisation fails.
+  void build(const AmgMatrix& A0, double theta, int coarse_size);
+  // One V-cycle applied to b, result in x (x = M^-1 b). Work vectors are kept per level so that the
+  // large temporaries are not reallocated at every iteration (hence not thread-safe).
+  void apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+  int levels() const { return coarse_level_ + 1; }
+
+ private:
+  struct Level {
+    AmgMatrix A, P, R;  // operator, prolongation (fine x coarse), restriction = P^T
+    Eigen::VectorXd invdiag;
+  };
+  void vcycle(int l) const;
+
+  std::vector<Level> levels_;
+  mutable std::vector<Eigen::VectorXd> bw_, xw_, rw_;
+  Eigen::SparseMatrix<double> coarse_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_solver_;
+  int coarse_level_ = 0;
+};
+
+// Conjugate gradient on A x = b preconditioned by M, from x = 0, until |r| <= tol |b|. Returns the
+// iterations and sets *rel_residual = |r| / |b|; throws RuntimeFailure after maxit iterations.
+int amg_pcg(const AmgMatrix& A, const Amg& M, const Eigen::VectorXd& b, Eigen::VectorXd& x, double tol, int maxit,
+            double* rel_residual);
+
+}  // namespace suff
