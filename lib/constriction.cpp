@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "errors.h"
-#include "pore_network.h"
+#include "periodic_facets.h"
 #include "triangulation.h"
 
 namespace suff {
@@ -125,20 +125,18 @@ std::vector<double> constriction_radii(const std::vector<Vec3>& position, const 
   PeriodicTriangulation tri = triangulate_periodic(position, radius, cell_edges, margin_factor);
   std::vector<double> out;
   out.reserve(tri.tets.size() * 2);
-  for (int t = 0; t < static_cast<int>(tri.tets.size()); ++t)
-    for (int f = 0; f < 4; ++f) {
-      if (!is_owned_facet(tri, t, f)) continue;
-      const PeriodicTet& T = tri.tets[t];
-      Vec3 c[3];
-      double r[3];
-      for (int q = 0, k = 0; q < 4; ++q) {
-        if (q == f) continue;
-        c[k] = tri.vertex(T, q);
-        r[k] = tri.radius[T.sphere[q]];
-        ++k;
-      }
-      out.push_back(constriction_radius(c, r));
+  for (const auto& [t, f] : owned_facets(tri)) {
+    const PeriodicTet& T = tri.tets[t];
+    Vec3 c[3];
+    double r[3];
+    for (int q = 0, k = 0; q < 4; ++q) {
+      if (q == f) continue;
+      c[k] = tri.vertex(T, q);
+      r[k] = tri.radius[T.sphere[q]];
+      ++k;
     }
+    out.push_back(constriction_radius(c, r));
+  }
   return out;
 }
 

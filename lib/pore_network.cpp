@@ -7,18 +7,13 @@
 
 #include "constriction.h"
 #include "errors.h"
+#include "periodic_facets.h"
 
 namespace suff {
 namespace {
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-bool lex_positive(const Int3& s) {
-  for (int d = 0; d < 3; ++d)
-    if (s[d] != 0) return s[d] > 0;
-  return false;
 }
 
 }  // namespace
@@ -55,12 +50,6 @@ double disk_triangle_area(const Vec3& a, const Vec3& b, const Vec3& c, double r)
     inner_angle = hi - lo;
   }
   return inner + 0.5 * r * r * ((p2 - p1) - inner_angle);
-}
-
-bool is_owned_facet(const PeriodicTriangulation& tri, int t, int f) {
-  const PeriodicTet& T = tri.tets[t];
-  int j = T.neighbour[f];
-  return j > t || (j == t && lex_positive(T.neighbour_shift[f]));
 }
 
 PoreNetwork build_pore_network(const std::vector<Vec3>& position, const std::vector<double>& radius,
@@ -111,11 +100,7 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
     P.void_volume = std::max(0.0, P.tet_volume - solid);
   }
 
-  std::vector<std::pair<int, int>> owned;
-  owned.reserve(static_cast<size_t>(nt) * 2 + 8);
-  for (int t = 0; t < nt; ++t)
-    for (int f = 0; f < 4; ++f)
-      if (is_owned_facet(tri, t, f)) owned.emplace_back(t, f);
+  const std::vector<std::pair<int, int>> owned = owned_facets(tri);
   const int nth = static_cast<int>(owned.size());
   net.throats.resize(nth);
   const double cond_factor = kappa / (2.0 * viscosity);

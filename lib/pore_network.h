@@ -1,6 +1,8 @@
 // Pore network of the PFV method (flow layer): pores = real tetrahedra of the periodic regular
 // triangulation, throats = their shared facets, each throat stored once. All throat geometry is
 // computed once here and reused for conductances, fluid forces and constriction sizes.
+// Throats are the facets of lib/periodic_facets.h; a throat's constriction radius comes from
+// lib/constriction.h (which does not depend on this header).
 //
 // Geometry (lib/MODEL.md §3):
 // - pore centre c_i = power centre of the tetrahedron (in the frame of the real tetrahedron, whose
@@ -83,10 +85,6 @@ PoreNetwork build_pore_network(const std::vector<Vec3>& position, const std::vec
 // Geometry from an existing triangulation.
 PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOptions& opt, double kappa,
                                double viscosity);
-
-// Each periodic facet once: calls f(tet index, facet index) for the facets of real tetrahedra with
-// (neighbour > tet) or (neighbour == tet and shift lexicographically positive).
-bool is_owned_facet(const PeriodicTriangulation& tri, int tet, int facet);
 
 // Solid angle subtended at `apex` by the triangle (a, b, c), in [0, 2 pi).
 double solid_angle(const Vec3& apex, const Vec3& a, const Vec3& b, const Vec3& c);
