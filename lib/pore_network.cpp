@@ -52,6 +52,35 @@ double disk_triangle_area(const Vec3& a, const Vec3& b, const Vec3& c, double r)
   return inner + 0.5 * r * r * ((p2 - p1) - inner_angle);
 }
 
+namespace {
+
+// Centre, volume and void volume of every pore (real tetrahedron).
+void pore_geometry(const PeriodicTriangulation& tri, std::vector<Pore>& pores) {
+  const int nt = static_cast<int>(tri.tets.size());
+  pores.resize(nt);
+
+#pragma omp parallel for schedule(static)
+  for (int t = 0; t < nt; ++t) {
+    const PeriodicTet& T = tri.tets[t];
+    Vec3 x[4];
+    double w[4], R[4];
+    for (int k = 0; k < 4; ++k) {
+      x[k] = tri.vertex(T, k);
+      R[k] = tri.radius[T.sphere[k]];
+      w[k] = R[k] * R[k];
+    }
+    Pore& P = pores[t];
+    P.centre = power_centre_of(x, w);
+    P.tet_volume = std::abs((x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]))) / 6.0;
+    double solid = 0;
+    for (int k = 0; k < 4; ++k)
+      solid += R[k] * R[k] * R[k] * solid_angle(x[k], x[(k + 1) % 4], x[(k + 2) % 4], x[(k + 3) % 4]) / 3.0;
+    P.void_volume = std::max(0.0, P.tet_volume - solid);
+  }
+}
+
+}  // namespace
+
 PoreNetwork build_pore_network(const std::vector<Vec3>& position, const std::vector<double>& radius,
                                const Vec3& cell_edges, const NetworkOptions& opt, double kappa, double viscosity) {
   double t0 = now_seconds();
@@ -78,27 +107,7 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
   net.insert_seconds = tri.insert_seconds;
   net.inserted_points = tri.inserted_points;
   net.classify_seconds = tri.classify_seconds;
-  const int nt = static_cast<int>(tri.tets.size());
-  net.pores.resize(nt);
-
-#pragma omp parallel for schedule(static)
-  for (int t = 0; t < nt; ++t) {
-    const PeriodicTet& T = tri.tets[t];
-    Vec3 x[4];
-    double w[4], R[4];
-    for (int k = 0; k < 4; ++k) {
-      x[k] = tri.vertex(T, k);
-      R[k] = tri.radius[T.sphere[k]];
-      w[k] = R[k] * R[k];
-    }
-    Pore& P = net.pores[t];
-    P.centre = power_centre_of(x, w);
-    P.tet_volume = std::abs((x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]))) / 6.0;
-    double solid = 0;
-    for (int k = 0; k < 4; ++k)
-      solid += R[k] * R[k] * R[k] * solid_angle(x[k], x[(k + 1) % 4], x[(k + 2) % 4], x[(k + 3) % 4]) / 3.0;
-    P.void_volume = std::max(0.0, P.tet_volume - solid);
-  }
+  pore_geometry(tri, net.pores);
 
   const std::vector<std::pair<int, int>> owned = owned_facets(tri);
   const int nth = static_cast<int>(owned.size());
