@@ -18,6 +18,30 @@ std::string num(double v) {
   return o.str();
 }
 std::string range_text(double lo, double hi) { return "[" + num(lo) + ", " + num(hi) + "]"; }
+
+// The one range test of a number, on load and in validate(): inside [lo, hi], never NaN, infinite
+// only when the upper side is open.
+bool in_range(double x, double lo, double hi) { return (std::isfinite(x) || std::isinf(hi)) && x >= lo && x <= hi; }
+
+// "<where: name> = <value> is out of range [lo, hi]" (tests and tools match on name, value, "range").
+ConfigError out_of_range(const std::string& name, const std::string& value, const std::string& range) {
+  return ConfigError(name + " = " + value + " is out of range " + range);
+}
+ConfigError out_of_range(const std::string& name, const std::string& value, double lo, double hi) {
+  return out_of_range(name, value, range_text(lo, hi));
+}
+
+// "<where: name> = "<value>" is not one of a|b".
+ConfigError not_a_choice(const std::string& name, const std::string& value, const std::string& choices) {
+  return ConfigError(name + " = \"" + value + "\" is not one of " + choices);
+}
+
+bool is_choice(const std::vector<std::string>& choices, const std::string& x) {
+  if (choices.empty()) return true;
+  for (const auto& c : choices)
+    if (c == x) return true;
+  return false;
+}
 }  // namespace
 
 const std::vector<std::string>& ConfigSchema::known_sections() {
@@ -35,20 +59,21 @@ ConfigSchema::Entry* ConfigSchema::find(const std::string& section, const std::s
 
 void ConfigSchema::add(const std::string& section, const std::string& key, double* field,
                        const std::string& unit, const std::string& doc, double min, double max) {
-  Entry e{section, key, unit, doc, "number", nullptr, nullptr, range_text(min, max)};
+  Entry e{section, key, unit, doc, "number", nullptr, nullptr, range_text(min, max), nullptr};
   const std::string name = section + "." + key;
-  if (!(*field >= min && *field <= max))
+  if (!validating_ && !in_range(*field, min, max))
     throw std::logic_error("default of " + name + " = " + num(*field) + " is outside " + e.range);
   e.set = [field, min, max, name](const json& v, const std::string& where) {
     if (!v.is_number())
       throw ConfigError(where + ": " + name + " must be a number, got " + v.dump());
     double x = v.get<double>();
-    if (!std::isfinite(x) || x < min || x > max)
-      throw ConfigError(where + ": " + name + " = " + v.dump() + " is out of range " +
-                        range_text(min, max));
+    if (!std::isfinite(x) || !in_range(x, min, max)) throw out_of_range(where + ": " + name, v.dump(), min, max);
     *field = x;
   };
   e.get = [field]() { return json(*field); };
+  e.check = [field, min, max, name]() {
+    if (!in_range(*field, min, max)) throw out_of_range(name, num(*field), min, max);
+  };
   entries_.push_back(std::move(e));
 }
 
@@ -56,8 +81,9 @@ void ConfigSchema::add(const std::string& section, const std::string& key, int64
                        const std::string& unit, const std::string& doc, int64_t min, int64_t max) {
   const std::string name = section + "." + key;
   Entry e{section, key, unit, doc, "integer", nullptr, nullptr,
-          "[" + std::to_string(min) + ", " + std::to_string(max) + "]"};
-  if (*field < min || *field > max) throw std::logic_error("default of " + name + " out of range");
+          "[" + std::to_string(min) + ", " + std::to_string(max) + "]", nullptr};
+  if (!validating_ && (*field < min || *field > max))
+    throw std::logic_error("default of " + name + " out of range");
   std::string range = e.range;
   e.set = [field, min, max, name, range](const json& v, const std::string& where) {
     bool integral = v.is_number_integer() ||
@@ -65,18 +91,20 @@ void ConfigSchema::add(const std::string& section, const std::string& key, int64
                      std::fabs(v.get<double>()) < 9e15);
     if (!integral) throw ConfigError(where + ": " + name + " must be an integer, got " + v.dump());
     int64_t x = v.is_number_integer() ? v.get<int64_t>() : static_cast<int64_t>(v.get<double>());
-    if (x < min || x > max)
-      throw ConfigError(where + ": " + name + " = " + v.dump() + " is out of range " + range);
+    if (x < min || x > max) throw out_of_range(where + ": " + name, v.dump(), range);
     *field = x;
   };
   e.get = [field]() { return json(*field); };
+  e.check = [field, min, max, name, range]() {
+    if (*field < min || *field > max) throw out_of_range(name, std::to_string(*field), range);
+  };
   entries_.push_back(std::move(e));
 }
 
 void ConfigSchema::add(const std::string& section, const std::string& key, bool* field,
                        const std::string& doc) {
   const std::string name = section + "." + key;
-  Entry e{section, key, "", doc, "boolean", nullptr, nullptr, "true|false"};
+  Entry e{section, key, "", doc, "boolean", nullptr, nullptr, "true|false", nullptr};
   e.set = [field, name](const json& v, const std::string& where) {
     if (!v.is_boolean()) throw ConfigError(where + ": " + name + " must be true or false, got " + v.dump());
     *field = v.get<bool>();
@@ -90,18 +118,17 @@ void ConfigSchema::add(const std::string& section, const std::string& key, std::
   const std::string name = section + "." + key;
   std::string range;
   for (const auto& c : choices) range += (range.empty() ? "" : "|") + c;
-  Entry e{section, key, "", doc, "string", nullptr, nullptr, range.empty() ? "text" : range};
+  Entry e{section, key, "", doc, "string", nullptr, nullptr, range.empty() ? "text" : range, nullptr};
   e.set = [field, name, choices, range](const json& v, const std::string& where) {
     if (!v.is_string()) throw ConfigError(where + ": " + name + " must be a string, got " + v.dump());
     std::string x = v.get<std::string>();
-    if (!choices.empty()) {
-      bool ok = false;
-      for (const auto& c : choices) ok = ok || c == x;
-      if (!ok) throw ConfigError(where + ": " + name + " = \"" + x + "\" is not one of " + range);
-    }
+    if (!is_choice(choices, x)) throw not_a_choice(where + ": " + name, x, range);
     *field = x;
   };
   e.get = [field]() { return json(*field); };
+  e.check = [field, name, choices, range]() {
+    if (!is_choice(choices, *field)) throw not_a_choice(name, *field, range);
+  };
   entries_.push_back(std::move(e));
 }
 
@@ -183,6 +210,11 @@ void ConfigSchema::apply_set(const std::string& kv) {
     }
   }
   e->set(v, "--set");
+}
+
+void ConfigSchema::check_values() const {
+  for (const auto& e : entries_)
+    if (e.check) e.check();
 }
 
 json ConfigSchema::to_json() const {

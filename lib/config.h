@@ -5,6 +5,10 @@
 // (key = "section.key", or a bare "key" when it is unique among the tool's sections), rejects
 // unknown keys and out-of-range values with a message naming the key, the value and the range,
 // writes the effective config back as JSON, and generates the help text.
+//
+// The same declaration checks a struct built in code: every parameter struct's validate() is
+// `validate_declared(*this)`, which declares a copy into a schema and checks each field's current
+// value against its declared range or choices (one range check, shared with loading).
 #pragma once
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -15,6 +19,12 @@ namespace suff {
 
 class ConfigSchema {
  public:
+  ConfigSchema() = default;
+  // A schema that only checks values (validate_declared): add() does not insist that the fields
+  // hold in-range defaults, check_values() reports them as ConfigError.
+  struct ForValidation {};
+  explicit ConfigSchema(ForValidation) : validating_(true) {}
+
   // Numbers: the value must lie in [min, max] (use +-infinity for an open side).
   void add(const std::string& section, const std::string& key, double* field, const std::string& unit,
            const std::string& doc, double min, double max);
@@ -42,6 +52,10 @@ class ConfigSchema {
   // Help text: one line per parameter with default, unit, range and meaning.
   std::string help() const;
   std::vector<std::string> sections() const;
+  // Check every declared field's current value against its range or choices; throws ConfigError
+  // "<section>.<key> = <value> is out of range [min, max]" (or "is not one of a|b") on the first
+  // bad one, in declaration order.
+  void check_values() const;
 
  private:
   struct Entry {
@@ -49,10 +63,22 @@ class ConfigSchema {
     std::function<void(const nlohmann::json&, const std::string& where)> set;
     std::function<nlohmann::json()> get;
     std::string range;
+    std::function<void()> check;  // the field's current value against its range; throws ConfigError
   };
   std::vector<Entry> entries_;
+  bool validating_ = false;
   Entry* find(const std::string& section, const std::string& key);
   bool find_section(const std::string& section) const;
 };
+
+// The validate() of a parameter struct with a `void declare(ConfigSchema&)`: its declared ranges
+// and choices, checked on a copy of `p` (throws ConfigError naming the key, the value and the range).
+template <class Params>
+void validate_declared(const Params& p) {
+  Params copy = p;
+  ConfigSchema schema{ConfigSchema::ForValidation{}};
+  copy.declare(schema);
+  schema.check_values();
+}
 
 }  // namespace suff

@@ -78,7 +78,7 @@ struct DemParams {
   double cohesion = 0;
 
   void declare(ConfigSchema& schema);  // section "dem"
-  void validate() const;               // throws ConfigError on a bad value
+  void validate() const;               // the declared ranges (validate_declared); throws ConfigError
 };
 
 struct ServoParams {
@@ -91,7 +91,7 @@ struct ServoParams {
   double unbalanced_tolerance = 1e-3; // unbalanced force ratio
 
   void declare(ConfigSchema& schema);  // section "servo"
-  void validate() const;
+  void validate() const;               // the declared ranges (validate_declared)
 };
 
 // Contact summary of one particle from the last force computation (for the detachment criterion).
@@ -139,7 +139,7 @@ class DemEngine {
 
   // External per-particle forces (N, by slot) applied every step; nullptr = none. The vector must
   // stay alive (and of size N) while set. remove_mean: subtract m_i * (sum F)/(sum m) so the net
-  // external force is zero.
+  // external force is zero (mean_force_acceleration / without_mean_force below, every step).
   void set_external_forces(const std::vector<Vec3>* forces, bool remove_mean = false);
 
   // Change parameters between steps (e.g. friction 0 during compression, then restored; cohesion
@@ -175,6 +175,16 @@ class DemEngine {
   State& state_;
   std::unique_ptr<DemEngineImpl> impl_;
 };
+
+// Mass-weighted mean-force removal, the one rule used by the engine (set_external_forces with
+// remove_mean) and by whoever needs the forces as applied (the detachment check): particle i gets
+// F_i - m_i a with a = (sum_i F_i) / (sum_i m_i), sums in slot order, so the net force is zero up
+// to rounding. The numbers are bitwise those the engine applies.
+Vec3 mean_force_acceleration(const std::vector<Vec3>& forces, const std::vector<double>& mass);
+inline Vec3 without_mean_force(const Vec3& force, double mass, const Vec3& mean_acceleration) {
+  return force - mass * mean_acceleration;
+}
+std::vector<Vec3> remove_mean_force(const std::vector<Vec3>& forces, const std::vector<double>& mass);
 
 // Set mass = density * 4/3 pi R^3 for every particle.
 void assign_masses(Particles& p, double density);

@@ -22,7 +22,10 @@ void AnalyseParams::declare(ConfigSchema& s) {
   s.add("analyse", "experiment", &experiment, "experiment folder for what = report (data/<exp>; empty = the run folder)");
 }
 
+void AnalyseParams::validate() const { validate_declared(*this); }
+
 void run_analyse(const std::vector<std::string>& inputs, const std::string& out, const AnalyseParams& p) {
+  p.validate();
   if (inputs.empty()) throw UsageError("analyse needs at least one --in");
   const AnalyseModule& m = analyse_module(p.what);
   m.run(AnalyseJob{inputs, out, stem_of(out), p, m});

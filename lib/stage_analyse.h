@@ -27,6 +27,7 @@ struct AnalyseParams {                // section "analyse"
   std::string run;                    // run folder, for what = report (empty = the folder of --in)
   std::string experiment;             // experiment folder (its config.json), for what = report's text
   void declare(ConfigSchema& s);
+  void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };
 
 void run_analyse(const std::vector<std::string>& inputs, const std::string& out, const AnalyseParams& p);

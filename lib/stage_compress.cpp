@@ -20,6 +20,8 @@ void CompressParams::declare(ConfigSchema& s) {
   s.add("compress", "check_every", &check_every, "", "cycles between equilibrium checks", 1, 1000000);
 }
 
+void CompressParams::validate() const { validate_declared(*this); }
+
 int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_every, const char* stage) {
   Progress prog(stage, max_cycles, false);
   int64_t done = 0;
@@ -63,6 +65,7 @@ DemParams compaction_params(const DemParams& dem, const CompressParams& p) {
 
 CompressReport run_compress(State& s, const DemParams& dem, const ServoParams& servo,
                             const CompressParams& p, int threads) {
+  p.validate();
   CompressReport rep;
   DemEngine e(s, compaction_params(dem, p), servo, threads);
   e.set_isotropic_stress_goal(p.pressure);

@@ -22,6 +22,7 @@ struct CompressParams {               // section "compress"
   int64_t max_cycles = 2000000;       // cycle limit of each phase
   int64_t check_every = 200;          // cycles between equilibrium checks
   void declare(ConfigSchema& s);
+  void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };
 
 struct CompressReport {

@@ -23,6 +23,8 @@ void DetachParams::declare(ConfigSchema& s) {
         {"check", "start"});
 }
 
+void DetachParams::validate() const { validate_declared(*this); }
+
 DetachmentFlags detachment_check(const std::vector<ParticleContactSummary>& c, const std::vector<Vec3>& ff,
                                  double threshold, int64_t active_min_contacts) {
   DetachmentFlags f;
@@ -43,6 +45,7 @@ DetachmentFlags detachment_check(const std::vector<ParticleContactSummary>& c, c
 }
 
 void run_detach(State& s, const DemParams& dem, const ServoParams& servo, const DetachParams& p, int threads) {
+  p.validate();
   if (s.particles.fluid_force.size() != s.particles.size())
     throw InputError("detach: the input has no /particles/soil/fluid_force; run flow on it first");
   const double p0 = lineage_pressure(s, p.pressure, "detach");
@@ -62,13 +65,7 @@ void run_detach(State& s, const DemParams& dem, const ServoParams& servo, const 
   }
   prog.finish();
   // The check uses the forces of the last force computation, with the fluid force as applied.
-  std::vector<Vec3> applied = fluid;
-  if (p.remove_mean_force) {
-    Vec3 f = Vec3::Zero();
-    double m = 0;
-    for (size_t i = 0; i < fluid.size(); ++i) { f += fluid[i]; m += s.particles.mass[i]; }
-    for (size_t i = 0; i < fluid.size(); ++i) applied[i] = fluid[i] - s.particles.mass[i] / m * f;
-  }
+  const std::vector<Vec3> applied = p.remove_mean_force ? remove_mean_force(fluid, s.particles.mass) : fluid;
   DetachmentFlags flags = detachment_check(e.all_particle_contacts(), applied, p.threshold, p.active_min_contacts);
   if (p.active_at == "start")
     for (size_t i = 0; i < flags.active.size(); ++i) flags.active[i] = start_count[i] >= p.active_min_contacts ? 1 : 0;

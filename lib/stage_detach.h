@@ -22,6 +22,7 @@ struct DetachParams {                 // section "detach"
   int64_t active_min_contacts = 2;    // contacts for a particle to count as active
   std::string active_at = "check";    // "check": contacts counted at the check; "start": before the cycles
   void declare(ConfigSchema& s);
+  void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };
 
 struct DetachmentFlags {

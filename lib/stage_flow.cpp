@@ -8,9 +8,12 @@ void FlowStageParams::declare(ConfigSchema& s) {
   s.add("flow", "export_network", &export_network, "write the pore network (pores, throats) into the output state");
 }
 
+void FlowStageParams::validate() const { validate_declared(*this); }
+
 double kozeny_carman(double d, double n) { return d * d * n * n * n / (180.0 * (1 - n) * (1 - n)); }
 
 FlowResult run_flow(State& s, const FlowParams& p, const FlowStageParams& sp) {
+  sp.validate();
   auto& P = s.particles;
   FlowParams q = p;
   if (sp.export_network) q.constrictions = true;  // the exported throats carry their constriction radius

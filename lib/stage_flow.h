@@ -12,6 +12,7 @@ namespace suff {
 struct FlowStageParams {              // section "flow" (beside FlowParams)
   bool export_network = false;        // write pores and throats into the output state
   void declare(ConfigSchema& s);
+  void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };
 
 // In place. Scalars: gradient, permeability (m^2), kozeny_carman_permeability (m^2),

@@ -23,7 +23,10 @@ void PackParams::declare(ConfigSchema& s) {
   s.add("pack", "max_attempts", &max_attempts, "", "placement attempts per particle", 1, 1000000000);
 }
 
+void PackParams::validate() const { validate_declared(*this); }
+
 State run_pack(const PackParams& p, double density) {
+  p.validate();
   Psd psd = Psd::read_csv(p.psd);
   std::mt19937_64 rng(static_cast<uint64_t>(p.seed));
   const size_t n = static_cast<size_t>(p.count);

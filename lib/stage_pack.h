@@ -18,6 +18,7 @@ struct PackParams {                   // section "pack"
   double aspect_z = 1.0;              // Lz / Lx (Lx = Ly)
   int64_t max_attempts = 2000;        // random placement attempts per particle before giving up
   void declare(ConfigSchema& s);
+  void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };
 
 // Builds a fresh state (no contacts, zero velocities); particles with diameter < D50 of the PSD are

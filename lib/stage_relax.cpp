@@ -16,6 +16,8 @@ void RelaxParams::declare(ConfigSchema& s) {
         "subtract the packing's mass-weighted mean velocity (the drift left by detach) before relaxing");
 }
 
+void RelaxParams::validate() const { validate_declared(*this); }
+
 double remove_mean_velocity(Particles& p) {
   Vec3 q = Vec3::Zero();
   double m = 0;
@@ -39,6 +41,7 @@ double lineage_pressure(const State& s, double pressure, const char* stage) {
 }
 
 int64_t run_relax(State& s, const DemParams& dem, const ServoParams& servo, const RelaxParams& p, int threads) {
+  p.validate();
   const double p0 = lineage_pressure(s, p.pressure, "relax");
   s.particles.fluid_force.clear();
   s.particles.detached.clear();

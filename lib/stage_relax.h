@@ -20,6 +20,7 @@ struct RelaxParams {                  // section "relax"
   int64_t check_every = 200;          // cycles between equilibrium checks
   bool remove_drift = true;           // subtract the mass-weighted mean velocity before relaxing
   void declare(ConfigSchema& s);
+  void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };
 
 // Subtract the mass-weighted mean velocity from every particle; returns its magnitude (m/s).

@@ -17,6 +17,8 @@ void TransportParams::declare(ConfigSchema& s) {
   s.add("transport", "repetition", &repetition, "", "repetition index at this gradient, recorded", 0, 1000000);
 }
 
+void TransportParams::validate() const { validate_declared(*this); }
+
 std::vector<uint8_t> erosion_mask(const std::vector<uint8_t>& detached, const std::vector<double>& radius,
                                   double dc) {
   std::vector<uint8_t> m(radius.size(), 0);
@@ -25,6 +27,7 @@ std::vector<uint8_t> erosion_mask(const std::vector<uint8_t>& detached, const st
 }
 
 TransportResult run_transport(State& s, const TransportParams& p) {
+  p.validate();
   auto& P = s.particles;
   if (P.detached.size() != P.size())
     throw InputError("transport: the input has no /particles/soil/detached; run detach on it first");

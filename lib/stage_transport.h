@@ -20,6 +20,7 @@ struct TransportParams {              // section "transport"
   int64_t gradient_step = 0;          // index of the gradient step (recorded with eroded particles)
   int64_t repetition = 0;             // repetition of the extraction at this gradient (recorded)
   void declare(ConfigSchema& s);
+  void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };
 
 struct TransportResult {

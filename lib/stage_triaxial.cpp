@@ -58,10 +58,7 @@ void TriaxialParams::declare(ConfigSchema& s) {
         1000000);
 }
 
-void TriaxialParams::validate() const {
-  axis_index(axis);
-  if (!(inertial_number > 0)) throw ConfigError("triaxial.inertial_number must be > 0");
-}
+void TriaxialParams::validate() const { validate_declared(*this); }
 
 double friction_angle_from_stress_ratio(double m) {
   const double s = 3 * m / (6 + m);

@@ -32,7 +32,7 @@ struct TriaxialParams {               // section "triaxial"
   double correction_gain = 0.5;
   int64_t correction_every = 50;      // cycles between correction updates (averaging interval)
   void declare(ConfigSchema& s);
-  void validate() const;
+  void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };
 
 // Columns of the `triaxial` table, in order.

@@ -1,0 +1,251 @@
+// DEM engine set-up and bookkeeping (dem layer, see dem_engine.h): construction from a State,
+// contact history loading, the Verlet list rebuild with history moved over by pair key, per-particle
+// contact summaries and the write-back into the State.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "contact_law.h"
+#include "dem_engine.h"
+#include "errors.h"
+
+namespace suff {
+
+using namespace dem_detail;
+
+DemEngineImpl::DemEngineImpl(State& s, const DemParams& p, const ServoParams& sp, int threads)
+    : st(s), P(s.particles), prm(p), sprm(sp) {
+  prm.validate();
+  sprm.validate();
+  nt = threads > 0 ? threads : omp_get_max_threads();
+  check_particles();
+  derive();
+  load_contacts();
+  drop_twist_if_off();
+  stress = st.stress;
+  unbalanced = st.unbalanced_force;
+  rebuild();
+  n_contacts = 0;
+  for (uint8_t a : active) n_contacts += a;
+  start_energy = kinetic() + elastic_energy_from_geometry();
+  work_in = 0;
+}
+
+void DemEngineImpl::derive() {
+  const size_t n = P.size();
+  tan_phi = std::tan(prm.friction_angle * M_PI / 180.0);
+  rmax = 0;
+  double rsum = 0;
+  for (double r : P.radius) { rmax = std::max(rmax, r); rsum += r; }
+  skin_abs = n ? prm.verlet_skin * rsum / n : 0;
+  cutoff = 2 * rmax + skin_abs;
+  inv_mass.resize(n);
+  inv_inertia.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    inv_mass[i] = 1.0 / P.mass[i];
+    inv_inertia[i] = 1.0 / sphere_inertia(P.mass[i], P.radius[i]);
+  }
+  disp.assign(n, Vec3::Zero());
+  resultant.assign(n, Vec3::Zero());
+  acc_f.assign(n, Vec3::Zero());
+  acc_t.assign(n, Vec3::Zero());
+  wrapd.assign(n, {0, 0, 0});
+  st.time_step = critical_time_step(P, prm);
+  check_cell();
+}
+
+// Wrap positions into [0, L) and fix contact shifts accordingly (only needed at load).
+void DemEngineImpl::load_contacts() {
+  const size_t n = P.size();
+  std::vector<Int3> added(n, Int3::Zero());
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3& x = P.position[i];
+    bool out = false;
+    for (int a = 0; a < 3; ++a) out = out || x[a] < 0 || x[a] >= st.cell.edges[a];
+    if (out) {
+      Int3 s;
+      P.position[i] = st.cell.wrap(x, &s);
+      added[i] = -s;
+    }
+  }
+  const Contacts& C = st.contacts;
+  const size_t m = C.size();
+  if (C.i2.size() != m || C.shift.size() != m || C.shear_force.size() != m || C.rolling_moment.size() != m ||
+      !(C.twisting_moment.empty() || C.twisting_moment.size() == m))
+    throw InputError("dem: contact arrays have inconsistent sizes");
+  const bool has_twist = !C.twisting_moment.empty();
+  struct Loaded {
+    PairKey k;
+    Vec3 fs, mr;
+    double mt;
+  };
+  std::vector<Loaded> L;
+  L.reserve(m);
+  for (size_t c = 0; c < m; ++c) {
+    int32_t a = C.i1[c], b = C.i2[c];
+    if (a < 0 || b < 0 || static_cast<size_t>(a) >= n || static_cast<size_t>(b) >= n)
+      throw InputError("dem: contact " + std::to_string(c) + " refers to a particle slot out of range");
+    if (a == b) throw InputError("dem: contact " + std::to_string(c) + " joins a particle to itself");
+    Int3 s = C.shift[c] + added[a] - added[b];
+    Vec3 fs = C.shear_force[c], mr = C.rolling_moment[c];
+    if (a > b) { std::swap(a, b); s = -s; fs = -fs; mr = -mr; }
+    for (int q = 0; q < 3; ++q)
+      if (s[q] < -100 || s[q] > 100) throw InputError("dem: contact " + std::to_string(c) + " has an absurd shift");
+    Loaded l;
+    l.k.i1 = a;
+    l.k.i2 = b;
+    for (int q = 0; q < 3; ++q) l.k.s[q] = static_cast<int8_t>(s[q]);
+    l.fs = fs;
+    l.mr = mr;
+    l.mt = has_twist ? C.twisting_moment[c] : 0.0;  // along n: unchanged by the swap
+    L.push_back(l);
+  }
+  std::sort(L.begin(), L.end(), [](const Loaded& x, const Loaded& y) { return x.k < y.k; });
+  key.clear(); shear.clear(); roll.clear(); twist.clear(); active.clear();
+  for (const auto& l : L) {
+    if (!key.empty() && key.back() == l.k) continue;  // duplicate entry: keep the first
+    key.push_back(l.k);
+    shear.push_back(l.fs);
+    roll.push_back(l.mr);
+    twist.push_back(l.mt);
+    active.push_back(1);
+  }
+  f1.assign(key.size(), Vec3::Zero());  // per-pair arrays run parallel to key from here on
+}
+
+// Without a twisting stiffness the twisting moment is not part of the law: no stale history is
+// kept (nor written back) from a file or from an earlier set of parameters.
+void DemEngineImpl::drop_twist_if_off() {
+  if (!(prm.twisting_stiffness > 0)) std::fill(twist.begin(), twist.end(), 0.0);
+}
+
+// New Verlet list: candidates within cutoff, plus every currently active contact; history moved
+// over by key. Adjacency (per particle, in pair-key order) rebuilt.
+void DemEngineImpl::rebuild() {
+  const double t0 = omp_get_wtime();
+  check_cell();
+  find_candidate_pairs(st.cell, P.position, P.radius, skin_abs, scratch, nt);
+  // merge with active old pairs (both sorted)
+  std::vector<PairKey> nk;
+  std::vector<uint8_t> na;
+  std::vector<Vec3> ns, nr, nf;
+  std::vector<double> nt_;
+  nk.reserve(scratch.size() + 16);
+  size_t a = 0, b = 0;
+  const size_t na_old = key.size();
+  while (a < scratch.size() || b < na_old) {
+    // skip inactive old pairs
+    if (b < na_old && !active[b]) { ++b; continue; }
+    bool take_new;
+    bool same = false;
+    if (a >= scratch.size()) take_new = false;
+    else if (b >= na_old) take_new = true;
+    else if (scratch[a] == key[b]) { same = true; take_new = false; }
+    else take_new = scratch[a] < key[b];
+    if (take_new) {
+      nk.push_back(scratch[a]); na.push_back(0); ns.push_back(Vec3::Zero()); nr.push_back(Vec3::Zero());
+      nt_.push_back(0.0); nf.push_back(Vec3::Zero());
+      ++a;
+    } else {
+      nk.push_back(key[b]); na.push_back(1); ns.push_back(shear[b]); nr.push_back(roll[b]);
+      nt_.push_back(twist[b]); nf.push_back(f1[b]);
+      ++b;
+      if (same) ++a;
+    }
+  }
+  // The last step's contact forces (f1) move over with their pairs: the contact summaries, the
+  // detachment check and the unbalanced force read them after a step that ended with a rebuild.
+  key.swap(nk); active.swap(na); shear.swap(ns); roll.swap(nr); twist.swap(nt_); f1.swap(nf);
+  const size_t np = key.size();
+  t1.assign(np, Vec3::Zero()); t2.assign(np, Vec3::Zero());
+  branch.assign(np, Vec3::Zero());
+  branch_inv_d2.assign(np, 0.0);
+  kn.resize(np); kr.resize(np);
+  for (size_t c = 0; c < np; ++c) {
+    const ContactStiffness k = contact_stiffness(P.radius[key[c].i1], P.radius[key[c].i2], prm.young_modulus,
+                                                 prm.stiffness_ratio, prm.rolling_stiffness);
+    kn[c] = k.kn;
+    kr[c] = k.kr;
+  }
+  const size_t n = P.size();
+  first_pair.assign(n + 1, 0);
+  for (size_t c = 0; c < np; ++c) first_pair[key[c].i1 + 1]++;
+  for (size_t i = 0; i < n; ++i) first_pair[i + 1] += first_pair[i];
+  adj_start.assign(n + 1, 0);
+  for (size_t c = 0; c < np; ++c) adj_start[key[c].i2 + 1]++;
+  for (size_t i = 0; i < n; ++i) adj_start[i + 1] += adj_start[i];
+  adj.resize(adj_start[n]);
+  std::vector<int32_t> fill(adj_start.begin(), adj_start.end() - 1);
+  for (size_t c = 0; c < np; ++c) {
+    adj[fill[key[c].i2]++] = static_cast<int32_t>(c);
+  }
+  for (auto& d : disp) d.setZero();
+  max_disp = 0;
+  edges_at_rebuild = st.cell.edges;
+  tm.neighbours += omp_get_wtime() - t0;
+  tm.rebuilds++;
+}
+
+void DemEngineImpl::run(int64_t steps) {
+  for (int64_t s = 0; s < steps; ++s) {
+    step_fused();
+    finish_step();
+  }
+}
+
+ParticleContactSummary DemEngineImpl::summary(size_t p) const {
+  ParticleContactSummary s;
+  double sum = 0;
+  for (int32_t e = adj_start[p]; e < adj_start[p + 1]; ++e) {  // p is particle 2
+    const int32_t c = adj[e];
+    if (!active[c]) continue;
+    s.force_sum -= f1[c];
+    sum += f1[c].norm();
+    s.contact_count++;
+  }
+  for (int32_t c = first_pair[p]; c < first_pair[p + 1]; ++c) {  // p is particle 1
+    if (!active[c]) continue;
+    s.force_sum += f1[c];
+    sum += f1[c].norm();
+    s.contact_count++;
+  }
+  s.mean_force = s.contact_count ? sum / s.contact_count : 0;
+  return s;
+}
+
+void DemEngineImpl::sync() {
+  Contacts& C = st.contacts;
+  C.clear();
+  const Vec3 L = st.cell.edges;
+  for (size_t c = 0; c < key.size(); ++c) {
+    if (!active[c]) continue;
+    const PairKey& k = key[c];
+    C.i1.push_back(k.i1);
+    C.i2.push_back(k.i2);
+    C.shift.push_back(Int3(k.s[0], k.s[1], k.s[2]));
+    C.shear_force.push_back(shear[c]);
+    C.rolling_moment.push_back(roll[c]);
+    C.twisting_moment.push_back(twist[c]);
+    // normal and normal force from the current geometry
+    Vec3 l = P.position[k.i2] - P.position[k.i1];
+    for (int q = 0; q < 3; ++q) l[q] += k.s[q] * L[q];
+    const double d = l.norm();
+    const Vec3 nn = d > 0 ? Vec3(l / d) : Vec3(1, 0, 0);
+    const double dn = P.radius[k.i1] + P.radius[k.i2] - d;
+    C.normal.push_back(nn);
+    C.normal_force.push_back(-normal_force(kn[c], dn) * nn);
+  }
+  st.stress = stress;
+  st.unbalanced_force = unbalanced_force();
+  st.porosity = st.compute_porosity();
+}
+
+size_t DemEngineImpl::memory() const {
+  auto cap = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return cap(inv_mass) + cap(inv_inertia) + cap(disp) + cap(wrapd) + cap(key) + cap(active) + cap(shear) +
+         cap(roll) + cap(twist) + cap(f1) + cap(t1) + cap(t2) + cap(branch) + cap(kn) + cap(kr) + cap(adj_start) + cap(first_pair) +
+         cap(adj) + cap(blocks) + cap(scratch) + cap(acc_f) + cap(acc_t) + cap(branch_inv_d2);
+}
+
+}  // namespace suff

@@ -1,0 +1,124 @@
+// DEM engine internals (dem layer, NOT for callers: use dem.h). The state behind DemEngine and the
+// files that work on it:
+//   dem_engine.cpp  construction, contact loading, Verlet list rebuild, contact summaries, sync
+//   dem_step.cpp    the step kernel: fused forces + gather + integration, then the end of the step
+//   dem_servo.cpp   the per-axis stress / strain-rate servo and its goals
+//   dem_checks.cpp  input checks, blow-up (overlap, non-finite, energy), equilibrium (unbalanced
+//                   force, servo goal reached)
+//   dem.cpp         parameters, time step, mean-force removal and the public DemEngine wrapper
+// Conventions, units and the bitwise-determinism rules are those of dem.h.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dem.h"
+#include "neighbor_list.h"
+#include "state.h"
+#include "vec3.h"
+
+namespace suff {
+namespace dem_detail {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr long kBlock = 256;           // particles per reduction block (fixed: thread-independent)
+constexpr int64_t kEnergyCheckEvery = 100;
+
+std::string fmt(double v);  // 6 significant digits, for messages
+
+// Per-block sums of one step, reduced in block order (thread-independent).
+struct BlockSums {
+  double sigma[9];
+  double stiff[3];
+  double ext_work;
+  double max_disp2;
+  int64_t contacts;
+  int any_wrap;
+  int32_t bad_slot;  // first slot with a non-finite value, -1 if none
+};
+
+}  // namespace dem_detail
+
+class DemEngineImpl {
+ public:
+  DemEngineImpl(State& s, const DemParams& p, const ServoParams& sp, int threads);  // dem_engine.cpp
+
+  State& st;
+  Particles& P;
+  DemParams prm;
+  ServoParams sprm;
+  int nt = 1;
+
+  // derived constants
+  double tan_phi = 0, skin_abs = 0, rmax = 0, cutoff = 0;
+  std::vector<double> inv_mass, inv_inertia;
+  std::vector<Vec3> disp;
+  std::vector<std::array<int8_t, 3>> wrapd;
+
+  // Verlet pairs (sorted by key) with history and per-step outputs
+  std::vector<PairKey> key;
+  std::vector<uint8_t> active;
+  std::vector<Vec3> shear, roll, f1, t1, t2, branch;
+  std::vector<double> twist;           // twisting moment on particle 1 along n (scalar, N m)
+  std::vector<double> kn, kr;
+  std::vector<double> branch_inv_d2;   // 1/|branch|^2 of the phase-0 pairs
+  std::vector<int32_t> adj_start, adj;  // per particle p: the pairs where p is i2, in key order
+  std::vector<int32_t> first_pair;      // pairs of particle p as i1: [first_pair[p], first_pair[p+1])
+  std::vector<Vec3> acc_f, acc_t;       // per particle: force / torque sums of the step (zero between steps)
+  Vec3 edges_at_rebuild{1, 1, 1};
+  double max_disp = 0;
+
+  const std::vector<Vec3>* ext = nullptr;
+  bool ext_remove_mean = false;
+
+  Mat3 stress = Mat3::Zero();
+  Vec3 stiffness{0, 0, 0};
+  mutable double unbalanced = 0;
+  mutable bool unbalanced_valid = true;
+  std::vector<Vec3> resultant;  // per particle: contact + external force of the last step
+  size_t n_contacts = 0;
+  double start_energy = 0, work_in = 0;
+  int64_t steps_run = 0;
+  DemTimings tm;
+  std::vector<dem_detail::BlockSums> blocks;
+  std::vector<PairKey> scratch;
+  std::vector<double> tmax;
+  std::vector<long> targ;
+
+  // dem_engine.cpp: set-up, contacts, neighbour list, outputs
+  void derive();              // derived constants and per-particle arrays from prm and the particles
+  void load_contacts();       // wrap positions into [0, L), load state.contacts as history
+  void drop_twist_if_off();   // no twisting history without a twisting stiffness
+  void rebuild();             // new Verlet list, history moved over by key, adjacency
+  void run(int64_t steps);
+  ParticleContactSummary summary(size_t p) const;
+  void sync();
+  size_t memory() const;
+
+  // dem_step.cpp: the step kernel
+  void step_fused();          // forces, gather and integration of one step (all threads)
+  void finish_step();         // reductions, work, wrap fix, cell, servo, checks, Verlet criterion
+
+  // dem_servo.cpp
+  void servo_update();        // strain rates of the next step from this step's stress
+
+  // dem_checks.cpp: checks
+  void check_particles() const;
+  void check_cell() const;
+  // Blow-up: the largest overlap ratio of the step (pair warg, -1 if none tracked) against
+  // dem.max_overlap_ratio; a non-finite particle (slot, -1 if none).
+  void check_overlap(double worst, long warg) const;
+  void check_finite(int32_t bad_slot) const;
+  // Blow-up: kinetic + elastic energy against max_energy_growth x (start energy + work input),
+  // every kEnergyCheckEvery steps.
+  void check_energy() const;
+  double kinetic() const;
+  double elastic_energy_from_geometry() const;
+  // Equilibrium.
+  double unbalanced_force() const;
+  bool goal_reached() const;
+};
+
+}  // namespace suff
