@@ -23,13 +23,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDefaultUnitWeight = 9810;  // flow.fluid_unit_weight's default, N/m^3
 
-std::string cell(double v) {
-  if (std::isnan(v)) return "";
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
+std::string cell(double v) { return csv_cell(v); }
 
 // Last row of each gradient (each run of equal gradients) of summary.csv.
 std::vector<size_t> gradient_ends(const CsvTable& t) {

@@ -18,13 +18,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kEps = 1e-9;
 
-std::string cell(double v) {
-  if (std::isnan(v)) return "";
-  std::ostringstream o;
-  o.precision(10);
-  o << v;
-  return o.str();
-}
+std::string cell(double v) { return csv_cell(v); }
 
 bool is_file(const std::string& p) { return fs::is_regular_file(fs::path(p)); }
 
@@ -184,6 +178,14 @@ std::string seed_stats_csv(const CsvTable& seeds) {
     const MeanSd m = mean_sd(v);
     o << c << "," << cell(m.mean) << "," << cell(m.sd) << "," << m.n << "\n";
   }
+  return o.str();
+}
+
+std::string csv_cell(double v) {
+  if (std::isnan(v)) return "";
+  std::ostringstream o;
+  o.precision(10);
+  o << v;
   return o.str();
 }
 

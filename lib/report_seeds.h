@@ -54,6 +54,8 @@ struct MeanSd {
   double mean = 0, sd = 0;
   size_t n = 0;
 };
-MeanSd mean_sd(const std::vector<double>& v);  // NaNs are left out; sd = NaN for n < 2
+MeanSd mean_sd(const std::vector<double>& v);
+// A number as a CSV cell: 10 significant digits, "" for NaN (a value not available).
+std::string csv_cell(double v);  // NaNs are left out; sd = NaN for n < 2
 
 }  // namespace suff
