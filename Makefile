@@ -96,13 +96,12 @@ default: $(TOOLS)
 
 # The paper's experiment at its scale (data/paper: 10,000 particles, schedule to i = 5), the loose
 # reference LS, triaxial tests on the virgin, eroded (both groups) and LS samples, and the report.
-# Its seeds (SEEDS) and triaxial gradients (TRIAXIAL_GRADIENTS) are set in data/paper/experiment.mk.
-PAPER_TRIAXIAL_GRADIENTS = $(shell sed -n 's/^TRIAXIAL_GRADIENTS *:*= *//p' data/paper/experiment.mk)
+# Its seeds (SEEDS) and triaxial gradients (TRIAXIAL_GRADIENTS) are set in data/paper/experiment.mk;
+# the second seeds.mk call only adds LS to the first seed's triaxial tests (the rest is up to date).
 paper: $(TOOLS)
 	$(MAKE) -j2 -f pipelines/seeds.mk EXP=data/paper OUT=runs/paper
 	$(MAKE) -f pipelines/loose.mk EXP=data/paper OUT=runs/paper REF_STATE=runs/paper/g1.00/final.h5
-	$(MAKE) -j2 -f pipelines/triaxial.mk EXP=data/paper SUFFUSION_OUT=runs/paper \
-	  STATES="runs/paper/compress.h5 $(foreach g,$(PAPER_TRIAXIAL_GRADIENTS),runs/paper/g$(g)/final.h5) runs/paper/ls/compress.h5"
+	$(MAKE) -j2 -f pipelines/seeds.mk EXP=data/paper OUT=runs/paper EXTRA_STATES=runs/paper/ls/compress.h5
 	bash pipelines/report.sh data/paper runs/paper
 	@echo "paper experiment done: read runs/paper/report.md"
 

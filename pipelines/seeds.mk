@@ -9,13 +9,15 @@
 # seed k of the others in $(OUT)/seed<k>, each with the layout of suffusion.mk (summary.csv, g<i>/...)
 # and triaxial/ (strength.csv, curves.csv): the virgin sample NE (compress.h5) and the final state of
 # every gradient of TRIAXIAL_GRADIENTS that the schedule reached. pipelines/report.sh reads them all.
-# TRIAXIAL_GRADIENTS and SEEDS may be set in $(EXP)/experiment.mk.
+# TRIAXIAL_GRADIENTS and SEEDS may be set in $(EXP)/experiment.mk. EXTRA_STATES are tested too, with
+# the first seed (make paper: the loose sample LS, made from that seed's g1.00).
 include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
 OUT ?= $(ROOT)/runs/$(notdir $(EXP))
 -include $(EXP)/experiment.mk
 SEEDS ?= 1 2 3
 TRIAXIAL_GRADIENTS ?=
 TRIAXIAL_THREADS ?= 1
+EXTRA_STATES ?=
 # Threads per tool call. The seeds run side by side, so one thread each: two 2-thread OpenMP runs on
 # two cores spin against each other (session 3 saw two 10,000-particle compresses crawl that way).
 THREADS ?= 1
@@ -36,6 +38,7 @@ seed-$(1):
 	+$(SUB) -f $(PIPE_DIR)triaxial.mk EXP=$(EXP) SUFFUSION_OUT=$(call seed_dir,$(1)) OUT=$(call seed_dir,$(1))/triaxial \
 	  BIN=$(BIN) THREADS=$(TRIAXIAL_THREADS) \
 	  STATES="$(call seed_dir,$(1))/compress.h5 $$$$(for g in $(TRIAXIAL_GRADIENTS); do \
-	    f=$(call seed_dir,$(1))/g$$$$g/final.h5; [ -f $$$$f ] && echo $$$$f; done)"
+	    f=$(call seed_dir,$(1))/g$$$$g/final.h5; [ -f $$$$f ] && echo $$$$f; done) \
+	    $(if $(filter $(1),$(firstword $(SEEDS))),$(EXTRA_STATES))"
 endef
 $(foreach s,$(SEEDS),$(eval $(call seed_rule,$(s))))
