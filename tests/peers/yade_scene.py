@@ -3,14 +3,16 @@
 # build_scene(path) sets up YADE's periodic cell, spheres, the same contact law (linear normal and
 # shear springs, Coulomb friction, rolling resistance capped at eta_r min(R1, R2) |Fn|, the twisting
 # spring of dem.twisting_stiffness or none), Cundall damping and the stress servo at the lineage's
-# p0, with the parameters read from the state's stored config; it returns that config.
+# p0, with the parameters read from the state's stored config (or from the state cfg_src, for a
+# state such as pack's whose config has no servo section); it returns that config.
 # Written for this project; YADE's own scripts are not used.
 import h5py, json, math
 
 
-def build_scene(src, servo_done_hook='O.pause()'):
-    with h5py.File(src) as f:
+def build_scene(src, servo_done_hook='O.pause()', cfg_src=None):
+    with h5py.File(cfg_src or src) as f:
         cfg = json.loads(f['parameters/config'][()])
+    with h5py.File(src) as f:
         edges = f['cell/edges'][()]
         centres = f['particles/soil/position/value'][0]
         radii = f['particles/soil/radius'][()]
