@@ -87,13 +87,14 @@ std::string sweep_row(const std::string& in) {
   return o.str() + "\n";
 }
 
-// Marker lines of the paper's onset band (issue 9's target 0.8 - 1.4) across the runs' Pi range.
+// Marker lines of the paper's onset band (issue 9's target 0.8 - 1.4) and of its compaction at the
+// end of the schedule (at least 10 %) across the runs' Pi range.
 std::string target_band_rows(const CsvTable& runs) {
   const auto pi = runs.numbers("Pi");
   const auto [lo, hi] = std::minmax_element(pi.begin(), pi.end());
   std::ostringstream o;
   o.precision(10);
-  o << *lo << ",0.8,1.4\n" << *hi << ",0.8,1.4\n";
+  o << *lo << ",0.8,1.4,0.1\n" << *hi << ",0.8,1.4,0.1\n";
   return o.str();
 }
 
@@ -136,6 +137,24 @@ void run_sweep(const AnalyseJob& j) {
       j.series("<stem>_target_band.csv", band, "Pi", "target_high", "", "lines dt 2 lc rgb 'gray40'"),
   };
   plot_png(j.stem + ".png", ps);
+  // The other half of the choice of scale: what the end of the schedule leaves (the compaction and
+  // the active fines eroded), against the same Pi axis; the paper's compaction target as a line.
+  PlotSpec pc{"End of the schedule against Pi: compaction and active erosion (mean +- sd over the seeds)",
+              "Pi = gamma_w d50 / p0 (-)", "fraction (-)", true, false, {}};
+  pc.pad = true;
+  pc.series = {
+      j.series("<stem>_by_Pi.csv", by_pi, "Pi", "volumetric_strain_final_mean",
+               "volumetric strain since the start of erosion (mean)", std::string("linespoints pt 7 ps 1.5 lc rgb ") + c1),
+      bars("volumetric_strain_final_mean", "volumetric_strain_final_sd", c1),
+      j.series("--out", j.out, "Pi", "volumetric_strain_final", "each run", std::string("points pt 6 lc rgb ") + c1),
+      j.series("<stem>_by_Pi.csv", by_pi, "Pi", "Mea_final_mean", "M_ea/M0, active fines eroded (mean)",
+               std::string("linespoints pt 5 ps 1.5 lc rgb ") + c2),
+      bars("Mea_final_mean", "Mea_final_sd", c2),
+      j.series("--out", j.out, "Pi", "Mea_final", "each run", std::string("points pt 4 lc rgb ") + c2),
+      j.series("<stem>_target_band.csv", band, "Pi", "compaction_target", "paper's compaction at i = 5, at least 0.10",
+               "lines dt 2 lc rgb 'gray40'"),
+  };
+  plot_png(j.stem + "_compaction.png", pc);
 }
 
 }  // namespace
@@ -151,7 +170,8 @@ const std::vector<std::string>& sweep_columns() {
 const std::vector<std::string>& sweep_by_pi_columns() {
   static const std::vector<std::string> c = {
       "Pi",           "runs",         "onset_mean",     "onset_sd", "onset_n", "onset_increment_mean", "onset_increment_sd",
-      "onset_increment_n", "Mea_final_mean", "Mea_final_sd", "volumetric_strain_final_mean"};
+      "onset_increment_n", "Mea_final_mean", "Mea_final_sd", "volumetric_strain_final_mean",
+      "volumetric_strain_final_sd"};
   return c;
 }
 
@@ -203,7 +223,8 @@ std::string sweep_by_pi_rows(const CsvTable& runs) {
     }
     const MeanSd a = mean_sd(onset), b = mean_sd(inc), c = mean_sd(mea), d = mean_sd(ev);
     o << cell(p) << "," << n << "," << cell(a.mean) << "," << cell(a.sd) << "," << a.n << "," << cell(b.mean) << ","
-      << cell(b.sd) << "," << b.n << "," << cell(c.mean) << "," << cell(c.sd) << "," << cell(d.mean) << "\n";
+      << cell(b.sd) << "," << b.n << "," << cell(c.mean) << "," << cell(c.sd) << "," << cell(d.mean) << ","
+      << cell(d.sd) << "\n";
   }
   return o.str();
 }
@@ -215,11 +236,13 @@ AnalyseModule module_sweep() {
           "9810 if it has no flow state); Pi = gamma_w d50 / p0; onset_gradient: first gradient whose "
           "last row has M_ea/M0 > 0.2 %; onset_increment_gradient: first gradient whose last row exceeds "
           "the first gradient's by > 0.2 %; then mean, sd and n per Pi in <stem>_by_Pi.csv and both "
-          "onsets against Pi (log x, +- sd) in <stem>.png",
+          "onsets against Pi (log x, +- sd) in <stem>.png, the final volumetric strain and M_ea/M0 against Pi "
+          "in <stem>_compaction.png",
           {{"--out", sweep_columns(), "one row per run folder, in input order"},
            {"<stem>_by_Pi.csv", sweep_by_pi_columns(), "one row per distinct Pi, Pi ascending"},
-           {"<stem>_target_band.csv", {"Pi", "target_low", "target_high"},
-            "two points (smallest, largest Pi) of the paper's onset band 0.8 - 1.4, for the plot"}},
+           {"<stem>_target_band.csv", {"Pi", "target_low", "target_high", "compaction_target"},
+            "two points (smallest, largest Pi) of the paper's onset band 0.8 - 1.4 and of its compaction "
+            "target 0.1, for the plots"}},
           run_sweep};
 }
 

@@ -125,6 +125,7 @@ TEST(AnalyseSweep, GroupsByPi) {
   EXPECT_NEAR(g.number(0, "Mea_final_mean"), 0.004, 1e-12);
   EXPECT_NEAR(g.number(0, "Mea_final_sd"), 0.001, 1e-12);
   EXPECT_NEAR(g.number(0, "volumetric_strain_final_mean"), 0.001, 1e-12);
+  EXPECT_NEAR(g.number(0, "volumetric_strain_final_sd"), std::sqrt(3e-6), 1e-12);  // 0, 0, 0.003
   // Pi 0.1: one onset (sd blank), no increment onset at all (mean blank, n 0)
   EXPECT_DOUBLE_EQ(g.number(1, "onset_mean"), 0.2);
   EXPECT_TRUE(g.blank(1, "onset_sd"));
@@ -216,6 +217,10 @@ TEST(AnalyseSweep, ModuleOnRunFolders) {
   EXPECT_EQ(read_text(png).substr(1, 3), "PNG");
   const CsvTable band = CsvTable::read((dir / "pi_sweep_target_band.csv").string());
   EXPECT_EQ(band.rows(), 2u);
+  EXPECT_DOUBLE_EQ(band.number(0, "compaction_target"), 0.1);
+  const std::string compaction_png = (dir / "pi_sweep_compaction.png").string();
+  ASSERT_TRUE(fs::is_regular_file(compaction_png));
+  EXPECT_GT(fs::file_size(compaction_png), 5000u);
   // a run folder without summary.csv: the error names the file
   fs::remove(dir / "f100_s2" / "summary.csv");
   try {
