@@ -55,6 +55,17 @@ TargetRow seed_row(const TargetInputs& in, const std::string& quantity, const st
   return {quantity, paper, tolerance, ours_of(m, scale, unit), verdict_of(m, ok)};
 }
 
+// ε_v while M_ea/M0 < 0.2 %: a seed has no such extraction when its first extraction already passed
+// 0.2 % (then its column is blank); if no seed has one, the row says so rather than "not run".
+TargetRow strain_before_onset_row(const TargetInputs& in) {
+  const std::string q = "ε_v while M_ea/M0 < 0.2 %", paper = "negligible", tol = "< 0.5 %";
+  TargetRow r = seed_row(in, q, paper, tol, "max_volumetric_strain_before_onset", 100, " %",
+                         [](double x) { return x < 0.005; });
+  if (seed_column(in, "max_volumetric_strain_before_onset").n == 0 && seed_column(in, "onset_gradient").n > 0)
+    r.ours = "no extraction below 0.2 %: the first one passed it in every seed";
+  return r;
+}
+
 TargetRow large_strain_row(const TargetInputs& in) {
   std::vector<double> v;
   for (const auto& t : in.strength)
@@ -175,8 +186,7 @@ std::vector<TargetRow> evaluate_targets(const TargetInputs& in) {
   v.push_back(seed_row(in, "M_e/M0 at i ≤ 1 (mostly rattlers)", "≥ 25 %", "≥ 25 %", "Me_cum_over_M0_at_i_le_1", 100, " %",
                        [](double x) { return x >= 0.25; }));
   v.push_back(onset_row(in));
-  v.push_back(seed_row(in, "ε_v while M_ea/M0 < 0.2 %", "negligible", "< 0.5 %", "max_volumetric_strain_before_onset", 100,
-                       " %", [](double x) { return x < 0.005; }));
+  v.push_back(strain_before_onset_row(in));
   const MeanSd last = seed_column(in, "final_gradient");
   v.push_back(seed_row(in, "ε_v at the end of the schedule (i = 5; this run's last i = " + fmt(last.mean) + ")",
                        "14-15 %", "≥ 10 %", "final_volumetric_strain", 100, " %", [](double x) { return x >= 0.10; }));

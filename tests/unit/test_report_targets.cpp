@@ -81,6 +81,9 @@ TEST(ReportTargets, PassFailAndNotRun) {
     EXPECT_EQ(row(rows, q).verdict, "not run") << q;
     EXPECT_EQ(row(rows, q).ours, "not run") << q;
   }
+  // onsets present but no seed has an extraction below 0.2 %: said so, not "not run" in ours
+  EXPECT_EQ(row(rows, "ε_v while M_ea/M0 < 0.2 %").ours, "no extraction below 0.2 %: the first one passed it in every seed");
+  EXPECT_EQ(row(rows, "ε_v while M_ea/M0 < 0.2 %").verdict, "not run");
   // a target CSV row per target, verdict last
   const auto t = CsvTable::parse(targets_csv(rows), "targets.csv");
   EXPECT_EQ(t.rows(), rows.size());
@@ -130,6 +133,11 @@ TEST(ReportSeeds, SummaryRulesAndStats) {
   EXPECT_DOUBLE_EQ(stats.number(0, "mean"), 2);
   EXPECT_NEAR(stats.number(0, "sd"), std::sqrt(2.0), 1e-9);  // written to 10 digits
   EXPECT_EQ(stats.text(0, "n"), "2");
+  // three equal values whose floating mean is not exactly 0.4: sd 0 exactly, mean the value
+  const MeanSd eq = mean_sd({0.4, 0.4, 0.4});
+  EXPECT_EQ(eq.mean, 0.4);
+  EXPECT_EQ(eq.sd, 0.0);
+  EXPECT_EQ(eq.n, 3);
   EXPECT_DOUBLE_EQ(stats.number(1, "mean"), 5);
   EXPECT_TRUE(stats.blank(1, "sd"));
   EXPECT_EQ(stats.text(1, "n"), "1");
