@@ -81,11 +81,14 @@ def check_reader(reader, tag):
                 ref = np.linalg.norm(h["contacts/normal_force"][()], axis=1)
                 check(np.allclose(fn, ref, rtol=1e-12, atol=0), tag + ": state %d: normal forces differ" % k)
                 # each line joins particle 1 to the periodic image of particle 2: its length is the branch
+                # (at most R1 + R2, up to the motion of one time step: a state's contacts are those of
+                # its last force evaluation, its positions one step later; a wrong image would be off
+                # by a cell length)
                 pts = vtk_to_numpy(c.GetPoints().GetData())
                 lengths = np.linalg.norm(pts[1::2] - pts[0::2], axis=1)
                 radius = dict(zip(soil["id"][()], soil["radius"][()]))
                 rs = np.array([radius[a] + radius[b] for a, b in zip(h["contacts/id1"][()], h["contacts/id2"][()])])
-                check(np.all(lengths <= rs * (1 + 1e-9)) and np.all(lengths > 0.5 * rs), tag + ": state %d: contact lines are not branches" % k)
+                check(np.all(lengths <= rs * (1 + 1e-3)) and np.all(lengths > 0.5 * rs), tag + ": state %d: contact lines are not branches" % k)
             box = got.get("cell")
             check(box is not None and box.GetNumberOfCells() == 12, tag + ": state %d: no cell box of 12 edges" % k)
             if box is not None:
