@@ -113,47 +113,40 @@ void run_sweep(const AnalyseJob& j) {
   // n < 2), every run's value as small points, the paper's onset band as dashed lines.
   const char* c1 = "'#e51e10'";
   const char* c2 = "'#0072b2'";
-  auto bars = [&](const std::string& y, const std::string& sd, const char* colour) {
-    PlotSeries s = j.series("<stem>_by_Pi.csv", by_pi, "Pi", y, "", std::string("yerrorbars pt 7 lc rgb ") + colour);
-    s.yerr = sd;
-    if (!j.table("<stem>_by_Pi.csv").has(sd)) throw RuntimeFailure("analyse.sweep: no declared column " + sd);
-    return s;
+  // One quantity: its mean per Pi (mean_col, linespoints, titled), the mean's ±sd (sd_col, error bars
+  // without a key entry) and every run's value (run_col of the per-run table, small points).
+  auto curve = [&](const std::string& mean_col, const std::string& sd_col, const std::string& run_col,
+                   const std::string& title, const char* colour, int mean_pt, std::vector<PlotSeries>& out) {
+    const std::string pt = std::to_string(mean_pt);
+    out.push_back(j.series("<stem>_by_Pi.csv", by_pi, "Pi", mean_col, title,
+                           "linespoints pt " + pt + " ps 1.5 lc rgb " + colour));
+    if (!j.table("<stem>_by_Pi.csv").has(sd_col)) throw RuntimeFailure("analyse.sweep: no declared column " + sd_col);
+    PlotSeries bars = j.series("<stem>_by_Pi.csv", by_pi, "Pi", mean_col, "", "yerrorbars pt " + pt + " lc rgb " + colour);
+    bars.yerr = sd_col;
+    out.push_back(bars);
+    out.push_back(j.series("--out", j.out, "Pi", run_col, "each run",
+                           "points pt " + std::to_string(mean_pt - 1) + " lc rgb " + colour));
   };
   PlotSpec ps{"Onset of active erosion against Pi = gamma_w d50 / p0 (mean +- sd over the seeds)",
               "Pi = gamma_w d50 / p0 (-)", "hydraulic gradient i (-)", true, false, {}};
   ps.pad = true;
-  ps.series = {
-      j.series("<stem>_by_Pi.csv", by_pi, "Pi", "onset_increment_mean",
-               "onset of Pi-driven erosion: M_ea/M0 > first gradient's + 0.2 % (mean)",
-               std::string("linespoints pt 7 ps 1.5 lc rgb ") + c1),
-      bars("onset_increment_mean", "onset_increment_sd", c1),
-      j.series("--out", j.out, "Pi", "onset_increment_gradient", "each run", std::string("points pt 6 lc rgb ") + c1),
-      j.series("<stem>_by_Pi.csv", by_pi, "Pi", "onset_mean", "onset: M_ea/M0 > 0.2 % (mean)",
-               std::string("linespoints pt 5 ps 1.5 lc rgb ") + c2),
-      bars("onset_mean", "onset_sd", c2),
-      j.series("--out", j.out, "Pi", "onset_gradient", "each run", std::string("points pt 4 lc rgb ") + c2),
-      j.series("<stem>_target_band.csv", band, "Pi", "target_low", "paper's onset band, i = 0.8 - 1.4",
-               "lines dt 2 lc rgb 'gray40'"),
-      j.series("<stem>_target_band.csv", band, "Pi", "target_high", "", "lines dt 2 lc rgb 'gray40'"),
-  };
+  curve("onset_increment_mean", "onset_increment_sd", "onset_increment_gradient",
+        "onset of Pi-driven erosion: M_ea/M0 > first gradient's + 0.2 % (mean)", c1, 7, ps.series);
+  curve("onset_mean", "onset_sd", "onset_gradient", "onset: M_ea/M0 > 0.2 % (mean)", c2, 5, ps.series);
+  ps.series.push_back(j.series("<stem>_target_band.csv", band, "Pi", "target_low", "paper's onset band, i = 0.8 - 1.4",
+                               "lines dt 2 lc rgb 'gray40'"));
+  ps.series.push_back(j.series("<stem>_target_band.csv", band, "Pi", "target_high", "", "lines dt 2 lc rgb 'gray40'"));
   plot_png(j.stem + ".png", ps);
   // The other half of the choice of scale: what the end of the schedule leaves (the compaction and
   // the active fines eroded), against the same Pi axis; the paper's compaction target as a line.
   PlotSpec pc{"End of the schedule against Pi: compaction and active erosion (mean +- sd over the seeds)",
               "Pi = gamma_w d50 / p0 (-)", "fraction (-)", true, false, {}};
   pc.pad = true;
-  pc.series = {
-      j.series("<stem>_by_Pi.csv", by_pi, "Pi", "volumetric_strain_final_mean",
-               "volumetric strain since the start of erosion (mean)", std::string("linespoints pt 7 ps 1.5 lc rgb ") + c1),
-      bars("volumetric_strain_final_mean", "volumetric_strain_final_sd", c1),
-      j.series("--out", j.out, "Pi", "volumetric_strain_final", "each run", std::string("points pt 6 lc rgb ") + c1),
-      j.series("<stem>_by_Pi.csv", by_pi, "Pi", "Mea_final_mean", "M_ea/M0, active fines eroded (mean)",
-               std::string("linespoints pt 5 ps 1.5 lc rgb ") + c2),
-      bars("Mea_final_mean", "Mea_final_sd", c2),
-      j.series("--out", j.out, "Pi", "Mea_final", "each run", std::string("points pt 4 lc rgb ") + c2),
-      j.series("<stem>_target_band.csv", band, "Pi", "compaction_target", "paper's compaction at i = 5, at least 0.10",
-               "lines dt 2 lc rgb 'gray40'"),
-  };
+  curve("volumetric_strain_final_mean", "volumetric_strain_final_sd", "volumetric_strain_final",
+        "volumetric strain since the start of erosion (mean)", c1, 7, pc.series);
+  curve("Mea_final_mean", "Mea_final_sd", "Mea_final", "M_ea/M0, active fines eroded (mean)", c2, 5, pc.series);
+  pc.series.push_back(j.series("<stem>_target_band.csv", band, "Pi", "compaction_target",
+                               "paper's compaction at i = 5, at least 0.10", "lines dt 2 lc rgb 'gray40'"));
   plot_png(j.stem + "_compaction.png", pc);
 }
 
