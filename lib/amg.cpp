@@ -87,6 +87,7 @@ SpMat smoothed_prolongation(const SpMat& A, const Eigen::VectorXd& d, const Eige
   SpMat DAT = DA * T;
   SpMat P = T - omega * DAT;
   P.prune(1e-3, 1.0);
+  keep_every_aggregate(P, agg);
   return P;
 }
 
@@ -106,6 +107,25 @@ void gauss_seidel(const SpMat& A, const Eigen::VectorXd& invd, const Eigen::Vect
 }
 
 }  // namespace
+
+int keep_every_aggregate(AmgMatrix& P, const std::vector<int>& agg) {
+  std::vector<char> empty(static_cast<size_t>(P.cols()), 1);
+  for (int i = 0; i < P.outerSize(); ++i)
+    for (SpMat::InnerIterator it(P, i); it; ++it) empty[static_cast<size_t>(it.col())] = 0;
+  int restored = 0;
+  for (char e : empty) restored += e;
+  if (restored == 0) return 0;
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<size_t>(P.nonZeros()) + agg.size());
+  for (int i = 0; i < P.outerSize(); ++i)
+    for (SpMat::InnerIterator it(P, i); it; ++it) trip.emplace_back(i, static_cast<int>(it.col()), it.value());
+  for (size_t i = 0; i < agg.size(); ++i)
+    if (empty[static_cast<size_t>(agg[i])]) trip.emplace_back(static_cast<int>(i), agg[i], 1.0);
+  SpMat Q(P.rows(), P.cols());
+  Q.setFromTriplets(trip.begin(), trip.end());
+  P.swap(Q);
+  return restored;
+}
 
 void Amg::build(const AmgMatrix& A0, double theta, int coarse_size) {
   SpMat A = A0;

@@ -9,7 +9,10 @@
 //    strongly coupled neighbour, or forms an aggregate of its own;
 //  - prolongation P = (I - omega D^-1 A_F) T: T the 0/1 aggregate matrix, A_F the filtered operator
 //    (strong off-diagonal couplings only, the weak ones lumped onto the diagonal), omega = 4 / (3 rho)
-//    with rho the spectral radius of D^-1 A (12 power iterations); entries below 1e-3 pruned;
+//    with rho the spectral radius of D^-1 A (12 power iterations); entries below 1e-3 pruned, except
+//    that an aggregate whose smoothed entries all fall below it keeps its tentative column (1 on each
+//    member): an empty column would give R A P a zero row and column, a singular coarse operator
+//    (found on a 10,000-particle eroded state of make paper, seed 3 at i = 1.4, session 9);
 //  - coarse operator R A P with R = P^T; levels are added until at most coarse_size unknowns remain,
 //    coarsening stalls (more than 0.8 n aggregates) or 25 levels exist; the coarsest level is solved by
 //    sparse LDL^T (Eigen SimplicialLDLT).
@@ -23,6 +26,10 @@
 namespace suff {
 
 using AmgMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+
+// The prolongation's guard (see above): every column of P that has no entry gets back the tentative
+// entries of its aggregate (P(i, agg[i]) = 1 for each member i). Returns the number of columns restored.
+int keep_every_aggregate(AmgMatrix& P, const std::vector<int>& agg);
 
 class Amg {
  public:

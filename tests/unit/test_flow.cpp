@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <Eigen/Dense>
 
 #include "config.h"
 #include "errors.h"
@@ -342,4 +343,63 @@ TEST(Flow, TinyCellAllSolversExact) {
     EXPECT_LE(r.max_flux_residual, 1e-6) << s;
     EXPECT_GT(r.permeability, 0) << s;
   }
+}
+
+TEST(Amg, KeepEveryAggregateRestoresAnEmptyColumn) {
+  // P of 3 pores and 2 aggregates ({0}, {1, 2}) whose second column was pruned away.
+  AmgMatrix P(3, 2);
+  std::vector<Eigen::Triplet<double>> t = {{0, 0, 0.7}, {1, 0, -0.2}};
+  P.setFromTriplets(t.begin(), t.end());
+  const std::vector<int> agg = {0, 1, 1};
+  EXPECT_EQ(keep_every_aggregate(P, agg), 1);
+  EXPECT_EQ(P.nonZeros(), 4);
+  EXPECT_EQ(P.coeff(0, 0), 0.7);
+  EXPECT_EQ(P.coeff(1, 0), -0.2);
+  EXPECT_EQ(P.coeff(1, 1), 1.0);
+  EXPECT_EQ(P.coeff(2, 1), 1.0);
+  EXPECT_EQ(P.coeff(0, 1), 0.0);
+  // Nothing to restore: P is left as it is.
+  const AmgMatrix before = P;
+  EXPECT_EQ(keep_every_aggregate(P, agg), 0);
+  EXPECT_EQ(P.nonZeros(), before.nonZeros());
+  EXPECT_EQ((Eigen::MatrixXd(P) - Eigen::MatrixXd(before)).norm(), 0.0);
+}
+
+TEST(Amg, AggregateWhoseSmoothedEntriesVanishStillSolves) {
+  // A chain of 20 pores, the first of them with a large diagonal (100), and one pore s (diagonal 1)
+  // coupled to that first pore by eps, a weak coupling (eps < theta sqrt(100 * 1) = 0.8). s is an
+  // aggregate of its own whose smoothed entry is its only one, 1 - omega (1 - eps), with omega =
+  // 4 / (3 rho) about 1.1 here (rho from the build's power iterations): it passes through zero near
+  // eps = 0.09. Within 1e-3 of zero it was pruned, the column vanished, R A P got a zero row and
+  // column and the coarse factorisation failed (found on an eroded state of make paper, session 9).
+  // Every eps must build and solve to the direct solution.
+  const int m = 20, n = m + 1;
+  int checked = 0;
+  for (int k = 0; k <= 1000; ++k) {
+    const double eps = 0.05 + 1e-4 * k;
+    std::vector<Eigen::Triplet<double>> t;
+    for (int i = 0; i < m; ++i) {
+      t.emplace_back(i, i, i == 0 ? 100.0 : 1.0);
+      if (i + 1 < m) {
+        t.emplace_back(i, i + 1, -1.0 / 6);
+        t.emplace_back(i + 1, i, -1.0 / 6);
+      }
+    }
+    t.emplace_back(m, m, 1.0);
+    t.emplace_back(0, m, -eps);
+    t.emplace_back(m, 0, -eps);
+    AmgMatrix A(n, n);
+    A.setFromTriplets(t.begin(), t.end());
+    Amg amg;
+    ASSERT_NO_THROW(amg.build(A, 0.08, 10)) << "eps = " << eps;
+    ASSERT_GE(amg.levels(), 1);
+    const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
+    Eigen::VectorXd x;
+    double res = 1;
+    amg_pcg(A, amg, b, x, 1e-12, 200, &res);
+    const Eigen::VectorXd xd = Eigen::MatrixXd(A).ldlt().solve(b);
+    ASSERT_LT((x - xd).norm(), 1e-9 * xd.norm()) << "eps = " << eps;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 1001);
 }
