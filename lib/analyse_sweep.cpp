@@ -127,27 +127,34 @@ void run_sweep(const AnalyseJob& j) {
     out.push_back(j.series("--out", j.out, "Pi", run_col, "each run",
                            "points pt " + std::to_string(mean_pt - 1) + " lc rgb " + colour));
   };
-  PlotSpec ps{"Onset of active erosion against Pi = gamma_w d50 / p0 (mean +- sd over the seeds)",
-              "Pi = gamma_w d50 / p0 (-)", "hydraulic gradient i (-)", true, false, {}};
-  ps.pad = true;
-  curve("onset_increment_mean", "onset_increment_sd", "onset_increment_gradient",
-        "onset of Pi-driven erosion: M_ea/M0 > first gradient's + 0.2 % (mean)", c1, 7, ps.series);
-  curve("onset_mean", "onset_sd", "onset_gradient", "onset: M_ea/M0 > 0.2 % (mean)", c2, 5, ps.series);
-  ps.series.push_back(j.series("<stem>_target_band.csv", band, "Pi", "target_low", "paper's onset band, i = 0.8 - 1.4",
-                               "lines dt 2 lc rgb 'gray40'"));
-  ps.series.push_back(j.series("<stem>_target_band.csv", band, "Pi", "target_high", "", "lines dt 2 lc rgb 'gray40'"));
-  plot_png(j.stem + ".png", ps);
+  // One chart against Pi: two quantities (the first red, the second blue) and the paper's target
+  // columns of the band table as dashed grey lines ({column, key title}).
+  struct Quantity {
+    std::string mean_col, sd_col, run_col, title;
+  };
+  auto chart = [&](const std::string& title, const std::string& ylabel, const Quantity& q1, const Quantity& q2,
+                   const std::vector<std::pair<std::string, std::string>>& targets, const std::string& file) {
+    PlotSpec ps{title, "Pi = gamma_w d50 / p0 (-)", ylabel, true, false, {}};
+    ps.pad = true;
+    curve(q1.mean_col, q1.sd_col, q1.run_col, q1.title, c1, 7, ps.series);
+    curve(q2.mean_col, q2.sd_col, q2.run_col, q2.title, c2, 5, ps.series);
+    for (const auto& t : targets)
+      ps.series.push_back(j.series("<stem>_target_band.csv", band, "Pi", t.first, t.second, "lines dt 2 lc rgb 'gray40'"));
+    plot_png(j.stem + file, ps);
+  };
+  chart("Onset of active erosion against Pi = gamma_w d50 / p0 (mean +- sd over the seeds)",
+        "hydraulic gradient i (-)",
+        {"onset_increment_mean", "onset_increment_sd", "onset_increment_gradient",
+         "onset of Pi-driven erosion: M_ea/M0 > first gradient's + 0.2 % (mean)"},
+        {"onset_mean", "onset_sd", "onset_gradient", "onset: M_ea/M0 > 0.2 % (mean)"},
+        {{"target_low", "paper's onset band, i = 0.8 - 1.4"}, {"target_high", ""}}, ".png");
   // The other half of the choice of scale: what the end of the schedule leaves (the compaction and
   // the active fines eroded), against the same Pi axis; the paper's compaction target as a line.
-  PlotSpec pc{"End of the schedule against Pi: compaction and active erosion (mean +- sd over the seeds)",
-              "Pi = gamma_w d50 / p0 (-)", "fraction (-)", true, false, {}};
-  pc.pad = true;
-  curve("volumetric_strain_final_mean", "volumetric_strain_final_sd", "volumetric_strain_final",
-        "volumetric strain since the start of erosion (mean)", c1, 7, pc.series);
-  curve("Mea_final_mean", "Mea_final_sd", "Mea_final", "M_ea/M0, active fines eroded (mean)", c2, 5, pc.series);
-  pc.series.push_back(j.series("<stem>_target_band.csv", band, "Pi", "compaction_target",
-                               "paper's compaction at i = 5, at least 0.10", "lines dt 2 lc rgb 'gray40'"));
-  plot_png(j.stem + "_compaction.png", pc);
+  chart("End of the schedule against Pi: compaction and active erosion (mean +- sd over the seeds)", "fraction (-)",
+        {"volumetric_strain_final_mean", "volumetric_strain_final_sd", "volumetric_strain_final",
+         "volumetric strain since the start of erosion (mean)"},
+        {"Mea_final_mean", "Mea_final_sd", "Mea_final", "M_ea/M0, active fines eroded (mean)"},
+        {{"compaction_target", "paper's compaction at i = 5, at least 0.10"}}, "_compaction.png");
 }
 
 }  // namespace
