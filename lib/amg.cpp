@@ -52,7 +52,7 @@ int aggregate(const SpMat& A, const Eigen::VectorXd& d, double theta, std::vecto
 
 // Prolongation P = (I - omega D^-1 A_F) T of the aggregates, small entries pruned.
 SpMat smoothed_prolongation(const SpMat& A, const Eigen::VectorXd& d, const Eigen::VectorXd& invd, double theta,
-                            const std::vector<int>& agg, int na) {
+                            const std::vector<int>& agg, int na, double prune) {
   const int n = static_cast<int>(A.rows());
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(n);
@@ -86,7 +86,7 @@ SpMat smoothed_prolongation(const SpMat& A, const Eigen::VectorXd& d, const Eige
   SpMat DA = invd.asDiagonal() * AF;
   SpMat DAT = DA * T;
   SpMat P = T - omega * DAT;
-  P.prune(1e-3, 1.0);
+  P.prune(prune, 1.0);
   keep_every_aggregate(P, agg);
   return P;
 }
@@ -127,7 +127,7 @@ int keep_every_aggregate(AmgMatrix& P, const std::vector<int>& agg) {
   return restored;
 }
 
-void Amg::build(const AmgMatrix& A0, double theta, int coarse_size) {
+void Amg::build(const AmgMatrix& A0, double theta, int coarse_size, double prune) {
   SpMat A = A0;
   while (A.rows() > coarse_size && levels_.size() < 25) {
     const int n = static_cast<int>(A.rows());
@@ -136,7 +136,7 @@ void Amg::build(const AmgMatrix& A0, double theta, int coarse_size) {
     const int na = aggregate(A, d, theta, agg);
     if (na > 0.8 * n || na < 1) break;  // coarsening stalled
     Eigen::VectorXd invd = d.cwiseInverse();
-    SpMat P = smoothed_prolongation(A, d, invd, theta, agg, na);
+    SpMat P = smoothed_prolongation(A, d, invd, theta, agg, na, prune);
     SpMat R = P.transpose();
     SpMat AP = A * P;
     SpMat Ac = R * AP;

@@ -3,13 +3,14 @@
 //
 // Smoothed aggregation, built once per matrix A (symmetric positive definite, e.g. the pore network's
 // conductance matrix with one pressure fixed):
-//  - strong coupling of i and j: |a_ij| >= theta sqrt(a_ii a_jj) (theta = 0.08 in solve_pressure);
+//  - strong coupling of i and j: |a_ij| >= theta sqrt(a_ii a_jj) (theta: flow.amg_strength, 0.08);
 //  - aggregates: a pore none of whose strong neighbours is aggregated yet starts an aggregate with
 //    them (first pass, in row order); every remaining pore joins the first-pass aggregate of its most
 //    strongly coupled neighbour, or forms an aggregate of its own;
 //  - prolongation P = (I - omega D^-1 A_F) T: T the 0/1 aggregate matrix, A_F the filtered operator
 //    (strong off-diagonal couplings only, the weak ones lumped onto the diagonal), omega = 4 / (3 rho)
-//    with rho the spectral radius of D^-1 A (12 power iterations); entries below 1e-3 pruned, except
+//    with rho the spectral radius of D^-1 A (12 power iterations); entries below the prune threshold
+//    (flow.amg_prune, 1e-3) pruned, except
 //    that an aggregate whose smoothed entries all fall below it keeps its tentative column (1 on each
 //    member): an empty column would give R A P a zero row and column, a singular coarse operator
 //    (found on a 10,000-particle eroded state of make paper, seed 3 at i = 1.4, session 9);
@@ -21,6 +22,7 @@
 #pragma once
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <cstdint>
 #include <vector>
 
 namespace suff {
@@ -31,10 +33,19 @@ using AmgMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 // entries of its aggregate (P(i, agg[i]) = 1 for each member i). Returns the number of columns restored.
 int keep_every_aggregate(AmgMatrix& P, const std::vector<int>& agg);
 
+// The multigrid's settings (config flow.amg_strength, flow.amg_coarse_size, flow.amg_prune, and
+// flow.max_iterations for the CG it preconditions; lib/flow_solver.cpp declares them).
+struct AmgOptions {
+  double strength = 0.08;  // theta of the strong couplings
+  int64_t coarse_size = 400;   // at most this many unknowns on the coarsest level (solved directly)
+  double prune = 1e-3;     // smoothed prolongation entries below this are dropped
+  int64_t max_iterations = 500;
+};
+
 class Amg {
  public:
   // Builds the hierarchy of A (see above). Throws RuntimeFailure if the coarsest factorisation fails.
-  void build(const AmgMatrix& A0, double theta, int coarse_size);
+  void build(const AmgMatrix& A0, double theta, int coarse_size, double prune = 1e-3);
   // One V-cycle applied to b, result in x (x = M^-1 b). Work vectors are kept per level so that the
   // large temporaries are not reallocated at every iteration (hence not thread-safe).
   void apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;

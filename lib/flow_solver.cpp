@@ -141,18 +141,18 @@ AmgMatrix system_matrix(const PressureSystem& sys) {
   return A;
 }
 
-void solve_amg(const PressureSystem& sys, double cg_tolerance, std::vector<double>& p, double& t1, double& t2,
-               SolverStats* stats) {
+void solve_amg(const PressureSystem& sys, double cg_tolerance, const AmgOptions& o, std::vector<double>& p, double& t1,
+               double& t2, SolverStats* stats) {
   const int n = sys.n;
   const AmgMatrix A = system_matrix(sys);
   t1 = now_seconds();
   Amg amg;
-  amg.build(A, 0.08, 400);
+  amg.build(A, o.strength, static_cast<int>(o.coarse_size), o.prune);
   t2 = now_seconds();
   Eigen::Map<const Eigen::VectorXd> bm(sys.rhs.data(), n);
   Eigen::VectorXd b = bm, x;
   double res = 0;
-  int it = amg_pcg(A, amg, b, x, cg_tolerance, 500, &res);
+  int it = amg_pcg(A, amg, b, x, cg_tolerance, static_cast<int>(o.max_iterations), &res);
   if (stats) {
     stats->iterations = it;
     stats->levels = amg.levels();
@@ -161,15 +161,15 @@ void solve_amg(const PressureSystem& sys, double cg_tolerance, std::vector<doubl
   std::copy(x.data(), x.data() + n, p.begin());
 }
 
-void solve_boomeramg(const PressureSystem& sys, double cg_tolerance, std::vector<double>& p, double& t1, double& t2,
-                     SolverStats* stats) {
+void solve_boomeramg(const PressureSystem& sys, double cg_tolerance, int max_iterations, std::vector<double>& p,
+                     double& t1, double& t2, SolverStats* stats) {
   const int n = sys.n;
   const AmgMatrix A = system_matrix(sys);
   t1 = t2 = now_seconds();  // hypre's set-up and solve are one call here: both count as the solve
   Eigen::Map<const Eigen::VectorXd> bm(sys.rhs.data(), n);
   Eigen::VectorXd b = bm, x;
   double res = 0;
-  const int it = boomeramg_pcg(A, b, x, cg_tolerance, 500, &res);
+  const int it = boomeramg_pcg(A, b, x, cg_tolerance, max_iterations, &res);
   if (stats) {
     stats->iterations = it;
     stats->residual = res;
@@ -241,6 +241,18 @@ void FlowParams::declare(ConfigSchema& s) {
         {"amg", "boomeramg", "cholmod", "cg"});
   s.add("flow", "cg_tolerance", &cg_tolerance, "-", "relative residual at which solver = amg | boomeramg | cg stops", 1e-16,
         1e-3);
+  s.add("flow", "max_iterations", &amg.max_iterations, "",
+        "CG iterations at most for solver = amg | boomeramg; a solve that has not reached cg_tolerance by then fails (exit 1)", 1, 100000);
+  s.add("flow", "amg_strength", &amg.strength, "-",
+        "solver = amg: pores i, j are strongly coupled when |a_ij| >= this x sqrt(a_ii a_jj) (aggregation and the "
+        "filtered smoother)",
+        1e-6, 0.9);
+  s.add("flow", "amg_coarse_size", &amg.coarse_size, "",
+        "solver = amg: levels are added until at most this many unknowns remain, solved directly", 1, 1000000);
+  s.add("flow", "amg_prune", &amg.prune, "-",
+        "solver = amg: smoothed prolongation entries below this are dropped (an aggregate never loses its whole "
+        "column)",
+        0.0, 0.5);
   s.add("flow", "constrictions", &constrictions, "also compute the constriction radius of every throat");
   s.add("flow", "viscous_force", &viscous_force,
         "include the viscous throat drag in the fluid forces (eq. 6); false = pressure on the solid area only "
@@ -274,7 +286,8 @@ void pressure_system(const PoreNetwork& net, const Vec3& grad_p, AmgMatrix& A, E
 }
 
 std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, const std::string& solver,
-                                   double cg_tolerance, FlowTimings* timings, SolverStats* stats) {
+                                   double cg_tolerance, FlowTimings* timings, SolverStats* stats,
+                                   const AmgOptions& amg) {
   const int n = static_cast<int>(net.pores.size());
   std::vector<double> p(n, 0.0);
   if (n == 0) return p;
@@ -283,9 +296,9 @@ std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, c
   double t1 = now_seconds();
   double t2 = t1;
   if (solver == "cholmod") solve_cholmod(sys, p, t1, t2);
-  else if (solver == "amg") solve_amg(sys, cg_tolerance, p, t1, t2, stats);
+  else if (solver == "amg") solve_amg(sys, cg_tolerance, amg, p, t1, t2, stats);
   else if (solver == "cg") solve_jacobi_cg(sys, cg_tolerance, p, t1, t2, stats);
-  else if (solver == "boomeramg") solve_boomeramg(sys, cg_tolerance, p, t1, t2, stats);
+  else if (solver == "boomeramg") solve_boomeramg(sys, cg_tolerance, static_cast<int>(amg.max_iterations), p, t1, t2, stats);
   else throw ConfigError("flow.solver must be amg, boomeramg, cholmod or cg, got '" + solver + "'");
   double t3 = now_seconds();
   if (timings) {
@@ -344,7 +357,7 @@ FlowResult solve_flow(const std::vector<Vec3>& position, const std::vector<doubl
   r.timings.geometry = r.net.geometry_seconds;
   r.hidden_spheres = r.net.hidden_spheres;
   std::vector<double> p = solve_pressure(r.net, r.pressure_gradient, params.solver, params.cg_tolerance, &r.timings,
-                                         &r.solver);
+                                         &r.solver, params.amg);
   double t0 = now_seconds();
   for (size_t i = 0; i < p.size(); ++i) r.net.pores[i].pressure = p[i];
   r.fluid_force = fluid_forces(r.net, p, r.pressure_gradient, params.viscous_force);

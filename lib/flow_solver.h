@@ -53,6 +53,7 @@ struct FlowParams {                        // section "flow"
   double min_fluid_area_fraction = 0.01;   // x facet triangle area
   std::string solver = "amg";              // amg | boomeramg | cholmod | cg (see below)
   double cg_tolerance = 1e-10;             // relative residual for solver = amg | cg (make fidelity: solver)
+  AmgOptions amg;                          // flow.amg_strength, amg_coarse_size, amg_prune, max_iterations
   bool constrictions = false;              // also compute every throat's constriction radius (the flow stage turns it on with export_network)
   bool viscous_force = true;               // the viscous throat drag of eq. 6 (false: pressure on the solid area only)
   void declare(ConfigSchema& schema);
@@ -96,7 +97,7 @@ FlowResult solve_flow(const std::vector<Vec3>& position, const std::vector<doubl
 // Solve the pressure (full pressures of the real pores) for a given network and gradient.
 std::vector<double> solve_pressure(const PoreNetwork& net, const Vec3& grad_p, const std::string& solver,
                                    double cg_tolerance = 1e-12, FlowTimings* timings = nullptr,
-                                   SolverStats* stats = nullptr);
+                                   SolverStats* stats = nullptr, const AmgOptions& amg = AmgOptions());
 // The system solve_pressure solves (pore 0 pinned at p = 0): the symmetric positive definite matrix
 // and the right-hand side, for comparisons with other solvers (tests/bench/bench_hypre.cpp).
 void pressure_system(const PoreNetwork& net, const Vec3& grad_p, AmgMatrix& A, Eigen::VectorXd& b);

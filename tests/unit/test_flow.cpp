@@ -330,6 +330,49 @@ TEST(Flow, ParametersAreDeclared) {
   EXPECT_THROW(schema.apply_set("flow.gradient=-1"), ConfigError);
   EXPECT_THROW(schema.apply_set("flow.axis=w"), ConfigError);
   EXPECT_THROW(schema.apply_set("flow.viscosity=0"), ConfigError);
+  schema.apply_set("flow.amg_strength=0.2");
+  schema.apply_set("flow.amg_coarse_size=50");
+  schema.apply_set("flow.amg_prune=0");
+  schema.apply_set("flow.max_iterations=20");
+  EXPECT_EQ(fp.amg.strength, 0.2);
+  EXPECT_EQ(fp.amg.coarse_size, 50);
+  EXPECT_EQ(fp.amg.prune, 0.0);
+  EXPECT_EQ(fp.amg.max_iterations, 20);
+  EXPECT_THROW(schema.apply_set("flow.amg_strength=0"), ConfigError);
+  EXPECT_THROW(schema.apply_set("flow.amg_coarse_size=0"), ConfigError);
+  EXPECT_THROW(schema.apply_set("flow.max_iterations=0"), ConfigError);
+}
+
+TEST(Flow, AmgSettingsReachTheSolver) {
+  // ~5,000 pores: a hierarchy of several levels. Other settings of the multigrid change the
+  // preconditioner, not the solution; too few iterations are a clear error, not a silent answer.
+  Packing p = dense(600, 17, 0.45);
+  FlowParams ref = params(1.0, "z");
+  ref.solver = "cholmod";
+  const FlowResult direct = solve_flow(p.x, p.r, p.L, ref);
+  double fmax = 0;
+  for (const Vec3& f : direct.fluid_force) fmax = std::max(fmax, f.norm());
+  int levels[3] = {0, 0, 0};
+  for (int variant = 0; variant < 3; ++variant) {
+    FlowParams fp = params(1.0, "z");
+    fp.solver = "amg";
+    if (variant == 1) fp.amg.prune = 0;
+    if (variant == 2) {
+      fp.amg.strength = 0.25;
+      fp.amg.coarse_size = 40;
+    }
+    const FlowResult r = solve_flow(p.x, p.r, p.L, fp);
+    EXPECT_GE(r.solver.levels, 2) << variant;
+    levels[variant] = r.solver.levels;
+    double err = 0;
+    for (size_t i = 0; i < r.fluid_force.size(); ++i) err = std::max(err, (r.fluid_force[i] - direct.fluid_force[i]).norm());
+    EXPECT_LT(err, 1e-6 * fmax) << variant;
+  }
+  EXPECT_GT(levels[2], levels[0]);  // a smaller coarse size takes more levels
+  FlowParams few = params(1.0, "z");
+  few.solver = "amg";
+  few.amg.max_iterations = 1;
+  EXPECT_THROW(solve_flow(p.x, p.r, p.L, few), RuntimeFailure);
 }
 
 TEST(Flow, TinyCellAllSolversExact) {
