@@ -127,7 +127,9 @@ int keep_every_aggregate(AmgMatrix& P, const std::vector<int>& agg) {
   return restored;
 }
 
-void Amg::build(const AmgMatrix& A0, double theta, int coarse_size, double prune) {
+void Amg::build(const AmgMatrix& A0, const AmgOptions& o) {
+  const double theta = o.strength, prune = o.prune;
+  const int coarse_size = static_cast<int>(o.coarse_size);
   SpMat A = A0;
   while (A.rows() > coarse_size && levels_.size() < 25) {
     const int n = static_cast<int>(A.rows());

@@ -3,7 +3,8 @@
 //
 // Smoothed aggregation, built once per matrix A (symmetric positive definite, e.g. the pore network's
 // conductance matrix with one pressure fixed):
-//  - strong coupling of i and j: |a_ij| >= theta sqrt(a_ii a_jj) (theta: flow.amg_strength, 0.08);
+//  - strong coupling of i and j: |a_ij| >= theta sqrt(a_ii a_jj) (theta: AmgOptions::strength,
+//    flow.amg_strength, 0.08);
 //  - aggregates: a pore none of whose strong neighbours is aggregated yet starts an aggregate with
 //    them (first pass, in row order); every remaining pore joins the first-pass aggregate of its most
 //    strongly coupled neighbour, or forms an aggregate of its own;
@@ -45,7 +46,8 @@ struct AmgOptions {
 class Amg {
  public:
   // Builds the hierarchy of A (see above). Throws RuntimeFailure if the coarsest factorisation fails.
-  void build(const AmgMatrix& A0, double theta, int coarse_size, double prune = 1e-3);
+  // Uses o.strength, o.coarse_size and o.prune (o.max_iterations is amg_pcg's).
+  void build(const AmgMatrix& A0, const AmgOptions& o = AmgOptions());
   // One V-cycle applied to b, result in x (x = M^-1 b). Work vectors are kept per level so that the
   // large temporaries are not reallocated at every iteration (hence not thread-safe).
   void apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;

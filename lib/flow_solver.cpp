@@ -147,7 +147,7 @@ void solve_amg(const PressureSystem& sys, double cg_tolerance, const AmgOptions&
   const AmgMatrix A = system_matrix(sys);
   t1 = now_seconds();
   Amg amg;
-  amg.build(A, o.strength, static_cast<int>(o.coarse_size), o.prune);
+  amg.build(A, o);
   t2 = now_seconds();
   Eigen::Map<const Eigen::VectorXd> bm(sys.rhs.data(), n);
   Eigen::VectorXd b = bm, x;

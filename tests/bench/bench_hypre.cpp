@@ -36,10 +36,11 @@ struct Run {
 
 void ours(const AmgMatrix& A, const Eigen::VectorXd& b, double tol, Run& r) {
   const double t0 = now();
+  const AmgOptions o;  // flow's defaults
   Amg amg;
-  amg.build(A, 0.08, 400);
+  amg.build(A, o);
   const double t1 = now();
-  r.iterations = amg_pcg(A, amg, b, r.x, tol, 500, &r.residual);
+  r.iterations = amg_pcg(A, amg, b, r.x, tol, static_cast<int>(o.max_iterations), &r.residual);
   const double t2 = now();
   r.setup = std::min(r.setup, t1 - t0);
   r.solve = std::min(r.solve, t2 - t1);

@@ -433,8 +433,10 @@ TEST(Amg, AggregateWhoseSmoothedEntriesVanishStillSolves) {
     t.emplace_back(m, 0, -eps);
     AmgMatrix A(n, n);
     A.setFromTriplets(t.begin(), t.end());
+    AmgOptions o;
+    o.coarse_size = 10;
     Amg amg;
-    ASSERT_NO_THROW(amg.build(A, 0.08, 10)) << "eps = " << eps;
+    ASSERT_NO_THROW(amg.build(A, o)) << "eps = " << eps;
     ASSERT_GE(amg.levels(), 1);
     const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
     Eigen::VectorXd x;
