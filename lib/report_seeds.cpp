@@ -156,16 +156,19 @@ std::string seeds_csv(const std::vector<SeedRun>& seeds) {
 
 MeanSd mean_sd(const std::vector<double>& v) {
   MeanSd m;
-  double s = 0;
+  double s = 0, first = kNaN;
+  bool equal = true;
   for (double x : v)
-    if (!std::isnan(x)) { s += x; ++m.n; }
+    if (!std::isnan(x)) {
+      if (m.n == 0) first = x;
+      else equal = equal && x == first;
+      s += x;
+      ++m.n;
+    }
   m.mean = m.n ? s / m.n : kNaN;
   if (m.n < 2) { m.sd = kNaN; return m; }
   // equal values: sd 0 exactly (their rounded mean can differ from them in the last bit)
-  double lo = kNaN, hi = kNaN;
-  for (double x : v)
-    if (!std::isnan(x)) { lo = std::isnan(lo) ? x : std::min(lo, x); hi = std::isnan(hi) ? x : std::max(hi, x); }
-  if (lo == hi) { m.mean = lo; m.sd = 0; return m; }
+  if (equal) { m.mean = first; m.sd = 0; return m; }
   double q = 0;
   for (double x : v)
     if (!std::isnan(x)) q += (x - m.mean) * (x - m.mean);
