@@ -76,6 +76,9 @@ struct DemParams {
   // Pa. Temporary adhesion (moist tamping): a contact that forms is bonded, it carries tension up
   // to cohesion * min(R1,R2)^2 and breaks (contact lost) beyond. 0 = no cohesion (paper's law).
   double cohesion = 0;
+  // How the contact law runs: "vector" computes four pairs at once in SIMD lanes, "scalar" one by
+  // one (the reference); both give bitwise the same results.
+  std::string kernel = "vector";
   // A sample: the DEM stages (compress, relax, detach, triaxial) refuse a state with fewer particles.
   int64_t min_particles = 20;
 

@@ -180,11 +180,79 @@ void DemEngineImpl::rebuild() {
   for (size_t c = 0; c < np; ++c) {
     adj[fill[key[c].i2]++] = static_cast<int32_t>(c);
   }
+  balance_threads();
   for (auto& d : disp) d.setZero();
   max_disp = 0;
   edges_at_rebuild = st.cell.edges;
   tm.neighbours += omp_get_wtime() - t0;
   tm.rebuilds++;
+}
+
+void DemEngineImpl::balance_threads() {
+  using dem_detail::kBlock;
+  const long n = static_cast<long>(P.size());
+  const long nblocks = (n + kBlock - 1) / kBlock;
+  const auto pair_at = [&](long b) { return static_cast<long>(first_pair[std::min(n, b * kBlock)]); };
+  // ranges of whole blocks holding about total / nt pairs each (a pair belongs to its i1's range)
+  thread_blocks.assign(nt + 1, nblocks);
+  thread_blocks[0] = 0;
+  const long total = pair_at(nblocks);
+  long b = 0;
+  for (int t = 1; t < nt; ++t) {
+    const long goal = total * t / nt;
+    while (b < nblocks && pair_at(b + 1) <= goal) ++b;
+    // the nearer of the two block boundaries around the goal, at least one block per range
+    if (b < nblocks && goal - pair_at(b) > pair_at(b + 1) - goal) ++b;
+    b = std::max(b, thread_blocks[t - 1] + 1);
+    thread_blocks[t] = std::min(b, nblocks);
+  }
+  // the pairs reaching into a later range; the others start with as many own pairs as the most
+  cross_pairs.clear();
+  cross_start.assign(nt + 1, 0);
+  for (int t = 0; t < nt; ++t) {
+    const long p1 = std::min(n, thread_blocks[t + 1] * kBlock);
+    for (long c = pair_at(thread_blocks[t]); c < pair_at(thread_blocks[t + 1]); ++c)
+      if (key[c].i2 >= p1) cross_pairs.push_back(static_cast<int32_t>(c));
+    cross_start[t + 1] = static_cast<int32_t>(cross_pairs.size());
+  }
+  long most = 0;
+  for (int t = 0; t < nt; ++t) most = std::max<long>(most, cross_start[t + 1] - cross_start[t]);
+  pre_base.assign(nt, 0);
+  for (int t = 0; t < nt; ++t) pre_base[t] = static_cast<double>(most - (cross_start[t + 1] - cross_start[t]));
+  if (pre_extra.size() != static_cast<size_t>(nt)) pre_extra.assign(nt, 0);
+  thread_times.assign(3 * nt, 0);
+  learn_balance();
+}
+
+void DemEngineImpl::learn_balance() {
+  using dem_detail::kBlock;
+  const long n = static_cast<long>(P.size());
+  const auto pair_at = [&](long b) { return static_cast<long>(first_pair[std::min(n, b * kBlock)]); };
+  pre_pairs.assign(nt, 0);
+  if (nt > 1 && thread_times[1] > 0) {
+    // seconds per own pair after the barrier, and each thread's lead at the barrier
+    double after = 0, pairs = 0, latest = -kInf;
+    for (int t = 0; t < nt; ++t) {
+      after += thread_times[3 * t + 2] - thread_times[3 * t + 1];
+      pairs += static_cast<double>(pair_at(thread_blocks[t + 1]) - pair_at(thread_blocks[t])) - pre_base[t] - pre_extra[t];
+      latest = std::max(latest, thread_times[3 * t + 1] - thread_times[3 * t]);
+    }
+    if (after > 0 && pairs > 0) {
+      const double per_pair = after / pairs;
+      double least = kInf;
+      for (int t = 0; t < nt; ++t) {
+        const double lead = latest - (thread_times[3 * t + 1] - thread_times[3 * t]);
+        pre_extra[t] += 0.5 * lead / per_pair;  // half the lead per step: no overshoot on noise
+        least = std::min(least, pre_extra[t]);
+      }
+      for (int t = 0; t < nt; ++t) pre_extra[t] -= least;  // the latest thread takes no extra
+    }
+  }
+  for (int t = 0; t < nt; ++t) {
+    const long c0 = pair_at(thread_blocks[t]), c1 = pair_at(thread_blocks[t + 1]);
+    const double want = static_cast<double>(c0) + (nt > 1 ? pre_base[t] + pre_extra[t] : 0.0);
+    pre_pairs[t] = static_cast<int32_t>(std::clamp<double>(want, static_cast<double>(c0), static_cast<double>(c1)));
+  }
 }
 
 void DemEngineImpl::run(int64_t steps) {

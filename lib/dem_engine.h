@@ -67,6 +67,16 @@ class DemEngineImpl {
   std::vector<double> branch_inv_d2;   // 1/|branch|^2 of the phase-0 pairs
   std::vector<int32_t> adj_start, adj;  // per particle p: the pairs where p is i2, in key order
   std::vector<int32_t> first_pair;      // pairs of particle p as i1: [first_pair[p], first_pair[p+1])
+  // The threads' work (dem_step.cpp). At each rebuild: thread t steps the blocks
+  // [thread_blocks[t], thread_blocks[t + 1]) (about equal numbers of pairs); its pairs reaching
+  // into a later range are cross_pairs[cross_start[t] .. cross_start[t + 1]). Every step, before
+  // the barrier, thread t computes those and its own pairs below pre_pairs[t]; pre_extra[t] (own
+  // pairs added to the count that would even out the work, learned from the measured times of
+  // the steps) evens out the arrival at the barrier. None of it changes a result, only the time.
+  std::vector<long> thread_blocks;
+  std::vector<int32_t> cross_pairs, cross_start, pre_pairs;
+  std::vector<double> pre_extra, pre_base;
+  std::vector<double> thread_times;  // per thread and step: start, barrier, end (omp_get_wtime)
   std::vector<Vec3> acc_f, acc_t;       // per particle: force / torque sums of the step (zero between steps)
   Vec3 edges_at_rebuild{1, 1, 1};
   double max_disp = 0;
@@ -93,6 +103,8 @@ class DemEngineImpl {
   void load_contacts();       // wrap positions into [0, L), load state.contacts as history
   void drop_twist_if_off();   // no twisting history without a twisting stiffness
   void rebuild();             // new Verlet list, history moved over by key, adjacency
+  void balance_threads();     // thread_blocks, cross pairs and pre_base from the pair counts
+  void learn_balance();       // pre_extra and pre_pairs from the times of the last step
   void run(int64_t steps);
   ParticleContactSummary summary(size_t p) const;
   void sync();

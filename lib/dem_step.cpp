@@ -28,6 +28,85 @@ namespace {
 
 #define DEM_INLINE inline __attribute__((always_inline))
 
+// Four pairs at a time (the lanes of an AVX2 register; GCC vector extensions, so any x86-64 build
+// compiles it). Every lane does exactly the scalar law's operations in the scalar law's order
+// (contact_law.h, Eigen's coefficient order: dot = (x0 y0 + x1 y1) + x2 y2, cross by components),
+// branches become selections, so a lane's result is bitwise the scalar one (-ffp-contract=off; IEEE
+// add, mul, div and sqrt round the same in a vector lane). tests/unit/test_dem.cpp checks it.
+typedef double d4 __attribute__((vector_size(32)));
+typedef long long m4 __attribute__((vector_size(32)));
+constexpr int kLanes = 4;
+
+struct V4 {
+  d4 x, y, z;
+};
+DEM_INLINE d4 splat(double v) { return d4{v, v, v, v}; }
+DEM_INLINE d4 vsqrt(d4 a) {
+#if defined(__AVX__)
+  return __builtin_ia32_sqrtpd256(a);
+#else
+  return d4{std::sqrt(a[0]), std::sqrt(a[1]), std::sqrt(a[2]), std::sqrt(a[3])};
+#endif
+}
+DEM_INLINE V4 operator+(const V4& a, const V4& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+DEM_INLINE V4 operator-(const V4& a, const V4& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+DEM_INLINE V4 operator*(d4 s, const V4& a) { return {s * a.x, s * a.y, s * a.z}; }
+DEM_INLINE V4 operator*(const V4& a, d4 s) { return {a.x * s, a.y * s, a.z * s}; }
+DEM_INLINE d4 dot(const V4& a, const V4& b) { return (a.x * b.x + a.y * b.y) + a.z * b.z; }
+DEM_INLINE V4 cross(const V4& a, const V4& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+DEM_INLINE V4 select(m4 m, const V4& a, const V4& b) { return {m ? a.x : b.x, m ? a.y : b.y, m ? a.z : b.z}; }
+DEM_INLINE V4 zero4() { const d4 z = splat(0); return {z, z, z}; }
+DEM_INLINE V4 gather(const Vec3* a, const int32_t* idx) {
+  V4 r;
+  for (int q = 0; q < kLanes; ++q) {
+    const Vec3& v = a[idx[q]];
+    r.x[q] = v[0];
+    r.y[q] = v[1];
+    r.z[q] = v[2];
+  }
+  return r;
+}
+DEM_INLINE d4 gather(const double* a, const int32_t* idx) {
+  return d4{a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]]};
+}
+DEM_INLINE Vec3 lane(const V4& a, int q) { return Vec3(a.x[q], a.y[q], a.z[q]); }
+
+DEM_INLINE bool any(m4 m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
+
+// rotate_into_plane of contact_law.h, lane-wise (the square root only when a lane needs it).
+DEM_INLINE V4 rotate_into_plane4(const V4& v, const V4& n) {
+  const d4 vn = dot(v, n);
+  const V4 p = v - vn * n;
+  const d4 p2 = dot(p, p);
+  const d4 x = vn * vn / p2;
+  const m4 series = x < splat(1e-4);
+  d4 f = splat(1) + x * (splat(0.5) - splat(0.125) * x);
+  if (any(~series)) f = series ? f : vsqrt(splat(1) + x);
+  const V4 r = select(p2 == splat(0), zero4(), p * f);
+  return select(vn == splat(0), v, r);
+}
+// cap_magnitude of contact_law.h, lane-wise (the scaling only when a lane exceeds its cap).
+DEM_INLINE V4 cap_magnitude4(const V4& v, d4 cap) {
+  const d4 m2 = dot(v, v);
+  const m4 within = m2 <= cap * cap;
+  if (!any(~within)) return v;
+  const V4 scaled = select(cap <= splat(0), zero4(), v * (cap / vsqrt(m2)));
+  return select(within, v, scaled);
+}
+
+// Where the law's per-contact outputs go: at the pair's index (by_pair: read after the barrier or
+// later in the step) or at a chunk position (the thread's buffer, summed at once).
+struct Outs {
+  Vec3* t1;
+  Vec3* t2;
+  Vec3* br;
+  double* id2;
+  bool by_pair;
+};
+constexpr int32_t kChunk = 256;  // pairs per chunk of the law (its outputs stay in L1)
+
 // What the contact law gives back for one pair.
 struct PairOut {
   Vec3 f, tq1, tq2, l;
@@ -70,10 +149,16 @@ struct StepKernel {
   const int32_t* AD;
   BlockSums* BL;
   long nblocks;
+  int T;             // threads
+  const long* RB;    // thread t's blocks: [RB[t], RB[t + 1])
+  const int32_t* PRE;  // thread t computes its own pairs below PRE[t] before the barrier
+  const int32_t* CP;   // the cross pairs of thread t: CP[CS[t] .. CS[t + 1])
+  const int32_t* CS;
+  double* TT;          // per thread: start, barrier and end times of the step
   // constants of the step
   Vec3 L, er, scale, Lnew;
   double dt, ratio, eta, coh, tphi, atw, eta_tw, thr_lo, lam;
-  bool with_twist, need_stiffness;
+  bool with_twist, need_stiffness, scalar_kernel;
   const std::vector<Vec3>* E;  // external forces, nullptr = none
   bool ext_remove_mean;
   Vec3 ext_mean_acc;
@@ -160,6 +245,144 @@ struct StepKernel {
     return true;
   }
 
+  // The largest overlap ratio so far (NaN counts as infinite), ties to the lower pair index.
+  DEM_INLINE static void track_overlap(double ratio_ov, long c, double& mymax, long& myarg) {
+    const double r = ratio_ov == ratio_ov ? ratio_ov : kInf;
+    if (r > mymax || (r == mymax && c < myarg)) { mymax = r; myarg = c; }
+  }
+
+  // The reference kernel (dem.kernel = scalar): contact() pair by pair, with the same outputs and
+  // tracking as contact4.
+  __attribute__((noinline)) void contact1(const int32_t* cs, int cnt, const Outs& out, int32_t base, double& mymax,
+                                          long& myarg) const {
+    for (int q = 0; q < cnt; ++q) {
+      const int32_t c = cs[q];
+      PairOut o;
+      if (!contact(c, o)) continue;
+      const int32_t e = out.by_pair ? c : base + q;
+      out.br[e] = o.l;
+      out.id2[e] = o.inv_d2;
+      out.t1[e] = o.tq1;
+      out.t2[e] = o.tq2;
+      if (!(o.dn <= thr_lo * o.rmin)) {
+        const double ratio_ov = o.dn / o.rmin;
+        track_overlap(ratio_ov, c, mymax, myarg);
+      }
+    }
+  }
+
+  // The contact law of the pairs cs[0..cnt), cnt <= kLanes, four at a time: lane q does what
+  // contact(cs[q]) does, bitwise (state updates, F1 and the outputs of a contact: torques, branch
+  // and 1/|branch|^2 into `out`, at the pair or at base + q),
+  // and the overlap tracking of the contacts in lane order (= pair order). Lanes from cnt on repeat
+  // cs[cnt - 1] and store nothing. Not inlined: one compiled copy serves both phases.
+  __attribute__((noinline)) void contact4(const int32_t* cs, int cnt, const Outs& out, int32_t base, double& mymax,
+                                          long& myarg) const {
+    int32_t c4[kLanes], ii[kLanes], jj[kLanes];
+    d4 sx, sy, sz;
+    m4 wa;
+    for (int q = 0; q < kLanes; ++q) {
+      const int32_t c = cs[q < cnt ? q : cnt - 1];
+      const PairKey k = K[c];
+      c4[q] = c;
+      ii[q] = k.i1;
+      jj[q] = k.i2;
+      sx[q] = k.s[0];
+      sy[q] = k.s[1];
+      sz[q] = k.s[2];
+      wa[q] = A[c] != 0 ? -1 : 0;
+    }
+    const V4 xi = gather(X, ii), xj = gather(X, jj);
+    V4 l = xj - xi;
+    l.x = l.x + sx * splat(L[0]);
+    l.y = l.y + sy * splat(L[1]);
+    l.z = l.z + sz * splat(L[2]);
+    const d4 d2 = dot(l, l);
+    const d4 ri = gather(R, ii), rj = gather(R, jj);
+    const d4 rs = ri + rj;
+    const m4 untouched = ~wa & (d2 >= rs * rs);
+    const d4 d = vsqrt(d2);
+    const d4 inv_d = splat(1.0) / d;
+    const V4 n = l * inv_d;
+    const d4 dn = rs - d;
+    const d4 knc = gather(KN, c4);
+    const d4 fn = knc * dn;
+    const d4 rmin = rj < ri ? rj : ri;
+    const d4 S = coh > 0 ? (splat(coh) * rmin) * rmin : splat(0.0);
+    const m4 lost = coh > 0 ? (dn <= splat(0)) & ~(fn >= -S) : (dn <= splat(0));
+    const V4 fs0 = select(wa, gather(SH, c4), zero4());
+    const V4 mr0 = select(wa, gather(RO, c4), zero4());
+    const d4 a1 = ri - splat(0.5) * dn, a2 = rj - splat(0.5) * dn;
+    const V4 wi = gather(W, ii), wj = gather(W, jj);
+    const V4 vi = gather(V, ii), vj = gather(V, jj);
+    V4 erl;
+    erl.x = splat(er[0]) * l.x;
+    erl.y = splat(er[1]) * l.y;
+    erl.z = splat(er[2]) * l.z;
+    const V4 vc = ((vj - vi) + erl) - cross(a1 * wi + a2 * wj, n);
+    const d4 fnS = fn + S;
+    const d4 fcap = fnS < splat(0.0) ? splat(0.0) : fnS;
+    const d4 vdt = splat(dt);
+    // update_shear_force
+    V4 fs = rotate_into_plane4(fs0, n);
+    const V4 du = vc * vdt;
+    const V4 dut = du - dot(du, n) * n;
+    fs = fs + (splat(ratio) * knc) * dut;
+    fs = cap_magnitude4(fs, fcap * splat(tphi));
+    // update_rolling_moment
+    V4 mr = rotate_into_plane4(mr0, n);
+    const V4 dw = (wj - wi) * vdt;
+    const V4 dr = dw - dot(dw, n) * n;
+    mr = mr + gather(KR, c4) * dr;
+    mr = cap_magnitude4(mr, (fcap * splat(eta)) * rmin);
+    const V4 f = fs - fn * n;
+    const V4 nxf = cross(n, fs);
+    V4 tq1, tq2;
+    d4 mt = splat(0.0);
+    if (with_twist) {
+      mt = wa ? gather(TW, c4) : splat(0.0);
+      const d4 ktw = (((splat(atw) * splat(ratio)) * knc) * ri) * rj;
+      mt = mt + ktw * dot(dw, n);
+      if (eta_tw >= 0) {
+        const d4 tcap = (fcap * splat(eta_tw)) * rmin;
+        const d4 amt = mt < splat(0.0) ? -mt : mt;
+        mt = amt <= tcap ? mt : (mt > splat(0.0) ? tcap : -tcap);
+      }
+      const V4 m = mr + mt * n;
+      tq1 = a1 * nxf + m;
+      tq2 = a2 * nxf - m;
+    } else {
+      tq1 = a1 * nxf + mr;
+      tq2 = a2 * nxf - mr;
+    }
+    const d4 id2 = inv_d * inv_d;
+    for (int q = 0; q < cnt; ++q) {
+      if (untouched[q]) continue;
+      const int32_t c = c4[q];
+      if (lost[q]) {
+        A[c] = 0;
+        SH[c].setZero();
+        RO[c].setZero();
+        TW[c] = 0;
+        continue;
+      }
+      A[c] = 1;
+      SH[c] = lane(fs, q);
+      RO[c] = lane(mr, q);
+      if (with_twist) TW[c] = mt[q];
+      F1[c] = lane(f, q);
+      const int32_t e = out.by_pair ? c : base + q;
+      out.t1[e] = lane(tq1, q);
+      out.t2[e] = lane(tq2, q);
+      out.br[e] = lane(l, q);
+      out.id2[e] = id2[q];
+      if (!(dn[q] <= thr_lo * rmin[q])) {
+        const double ratio_ov = dn[q] / rmin[q];
+        track_overlap(ratio_ov, c, mymax, myarg);
+      }
+    }
+  }
+
   // Leapfrog with Cundall local damping for the particles of block b, whose force and torque sums
   // are complete; then x(n+1) = x(n)(1 + rate dt) + v dt, wrapped into the new cell.
   DEM_INLINE void integrate_block(long b, BlockSums& bs) const {
@@ -218,78 +441,150 @@ struct StepKernel {
       }
   }
 
-  // The work of thread t of T: its range of blocks. Tracks the largest overlap ratio of its pairs
-  // above thr_lo (mymax, pair myarg; -1 if none).
-  DEM_INLINE void sweep(int t, int T, double& mymax, long& myarg) const {
-    const long b0 = nblocks * t / T, b1 = nblocks * (t + 1) / T;
+  // The quick conservative rejection of a separated candidate (the law decides exactly).
+  DEM_INLINE bool candidate(int32_t c) const {
+    if (A[c]) return true;
+    const PairKey k = K[c];
+    Vec3 l = X[k.i2] - X[k.i1];
+    l[0] += k.s[0] * L[0];
+    l[1] += k.s[1] * L[1];
+    l[2] += k.s[2] * L[2];
+    const double rs = R[k.i1] + R[k.i2];
+    return l.squaredNorm() <= rs * rs * (1 + 1e-9);
+  }
+  DEM_INLINE void compute_todo(const int32_t* todo, int32_t nt, const Outs& out, double& mymax, long& myarg) const {
+    if (scalar_kernel) contact1(todo, nt, out, 0, mymax, myarg);
+    else
+      for (int32_t t0 = 0; t0 < nt; t0 += kLanes) contact4(todo + t0, std::min(kLanes, nt - t0), out, t0, mymax, myarg);
+  }
+  // The candidates among the pairs [ca, cb) that are not cross pairs of a range ending at
+  // particle p1 (own), or among the listed pairs, into todo; their number.
+  DEM_INLINE int32_t select_own(int32_t ca, int32_t cb, int32_t p1, int32_t* todo) const {
+    int32_t nt = 0;
+    for (int32_t c = ca; c < cb; ++c)
+      if (K[c].i2 < p1 && candidate(c)) todo[nt++] = c;
+    return nt;
+  }
+  DEM_INLINE int32_t select_listed(const int32_t* list, int32_t cnt, int32_t* todo) const {
+    int32_t nt = 0;
+    for (int32_t e = 0; e < cnt; ++e)
+      if (candidate(list[e])) todo[nt++] = list[e];
+    return nt;
+  }
+
+  // Stress and the sums of one contact (cross pairs add only to their i1; the owner of i2 gathers).
+  DEM_INLINE void add_pair(int32_t c, int32_t p1, const Vec3& t1, const Vec3& t2, const Vec3& br, double id2, Mat3& sig,
+                           BlockSums& bs) const {
+    const PairKey k = K[c];
+    add_stress(F1[c], br, KN[c], id2, sig, bs);
+    AF[k.i1] += F1[c];
+    AT[k.i1] += t1;
+    if (k.i2 < p1) {
+      AF[k.i2] -= F1[c];
+      AT[k.i2] += t2;
+    }
+  }
+
+  // After the barrier, block b: its remaining own pairs (from pair `pre` on) in chunks of kChunk
+  // pairs, each chunk's law into the thread's buffer `loc` and at once the chunk's sums in pair
+  // order (pairs computed before the barrier from their per-pair outputs); then the integration of
+  // the block and its reduction record.
+  // xl[0..xn): the range's cross pairs in pair order, xi the first not yet summed.
+  DEM_INLINE void finish_block(long b, int32_t p1, int32_t pre, const int32_t* xl, int32_t xn, int32_t& xi,
+                               int32_t* todo, const Outs& loc, double& mymax, long& myarg) const {
+    const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
+    BlockSums bs{};
+    bs.bad_slot = -1;
+    Mat3 sig = Mat3::Zero();
+    const int32_t cend = FP[q1];
+    for (int32_t ca = FP[q0]; ca < cend; ca += kChunk) {
+      const int32_t cb = std::min(cend, ca + kChunk);
+      const int32_t nt = select_own(std::max(ca, pre), cb, p1, todo);
+      compute_todo(todo, nt, loc, mymax, myarg);
+      if (ca < pre) {
+        // the chunk holds pairs computed before the barrier: every pair of it, in order
+        int32_t e = 0;
+        for (int32_t c = ca; c < cb; ++c) {
+          if (e < nt && todo[e] == c) {
+            if (A[c]) add_pair(c, p1, loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
+            ++e;
+          } else if (A[c]) {
+            add_pair(c, p1, T1[c], T2[c], BR[c], ID2[c], sig, bs);
+          }
+        }
+        while (xi < xn && xl[xi] < cb) ++xi;
+        continue;
+      }
+      // else the chunk's contacts are the computed ones and its cross pairs (computed before the
+      // barrier, listed in pair order): the two lists merged
+      int32_t e = 0;
+      while (xi < xn && xl[xi] < cb) {
+        const int32_t x = xl[xi];
+        for (; e < nt && todo[e] < x; ++e)
+          if (A[todo[e]]) add_pair(todo[e], p1, loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
+        if (A[x]) add_pair(x, p1, T1[x], T2[x], BR[x], ID2[x], sig, bs);
+        ++xi;
+      }
+      for (; e < nt; ++e)
+        if (A[todo[e]]) add_pair(todo[e], p1, loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
+    }
+    integrate_block(b, bs);
+    for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
+    BL[b] = bs;
+  }
+
+  // The work of thread t of T: its range of blocks [RB[t], RB[t + 1]) (chosen at each rebuild so
+  // that the ranges hold about as many pairs each). Tracks the largest overlap ratio of its pairs
+  // above thr_lo (mymax, pair myarg; -1 if none; ties go to the lower pair, so the order in which
+  // pairs are computed does not matter).
+  //  - Before the barrier (several threads only): the law of the pairs reaching into a later range
+  //    (read by the owner of that range after the barrier), then the law of this range's own pairs
+  //    up to pair PRE[t], so that every thread arrives at the barrier with about the same work done
+  //    (the last range has no pairs reaching further).
+  //  - After it: the earlier ranges' contributions gathered, then block by block the law of the
+  //    remaining pairs, the sums in pair order and the integration of the block, while its data
+  //    is in cache.
+  // A pair's law reads only particles that no thread integrates before the barrier, so its result
+  // is bitwise the same whenever it is computed, and the sums are taken in pair-key order: the
+  // results do not depend on the thread count nor on RB and PRE.
+  DEM_INLINE void sweep(int t, int team, double& mymax, long& myarg) const {
+    // a team smaller than asked for (an OpenMP thread limit): equal ranges, the cross pairs found
+    // by a scan, no own pair before the barrier
+    const bool planned = team == T;
+    const long b0 = planned ? RB[t] : nblocks * t / team, b1 = planned ? RB[t + 1] : nblocks * (t + 1) / team;
     const int32_t p0 = static_cast<int32_t>(std::min<size_t>(n, b0 * kBlock));
     const int32_t p1 = static_cast<int32_t>(std::min<size_t>(n, b1 * kBlock));
     mymax = -1;
     myarg = -1;
-    // Phase 0 (several threads only): the pairs reaching into a later range, stored per pair.
-    // Phase 1: the other pairs, block by block, each block integrated once its pairs are done.
-    // Both phases run the SAME loop body (one inlined copy of the contact law; the phase is
-    // hidden from the optimiser so that it cannot split the loop into two differently compiled
-    // copies), so a pair gives bitwise the same result whichever phase computes it.
-    for (int phase = T > 1 ? 0 : 1; phase < 2; ++phase) {
-      if (phase == 1 && T > 1) {
+    // the thread's buffers: the pairs to compute, and the law's outputs of a chunk
+    std::vector<int32_t> todo(kChunk);
+    std::vector<Vec3> lt1(kChunk), lt2(kChunk), lbr(kChunk);
+    std::vector<double> lid2(kChunk);
+    const Outs loc{lt1.data(), lt2.data(), lbr.data(), lid2.data(), false};
+    const Outs by_pair{T1, T2, BR, ID2, true};
+    int32_t pre = FP[p0];  // the own pairs before this one are computed before the barrier
+    // the cross pairs in pair order: listed at the rebuild, or found by a scan
+    std::vector<int32_t> scanned;
+    if (team > 1 && !planned)
+      for (int32_t c = FP[p0]; c < FP[p1]; ++c)
+        if (K[c].i2 >= p1) scanned.push_back(c);
+    const int32_t* list = planned ? CP + CS[t] : scanned.data();
+    const int32_t cnt = team == 1 ? 0 : planned ? CS[t + 1] - CS[t] : static_cast<int32_t>(scanned.size());
+    if (team > 1) {
+      if (planned) TT[3 * t] = omp_get_wtime();
+      // the cross pairs, then own pairs up to PRE[t], by chunks
+      for (int32_t e = 0; e < cnt; e += kChunk)
+        compute_todo(todo.data(), select_listed(list + e, std::min(kChunk, cnt - e), todo.data()), by_pair, mymax, myarg);
+      if (planned) pre = PRE[t];
+      for (int32_t c = FP[p0]; c < pre; c += kChunk)
+        compute_todo(todo.data(), select_own(c, std::min(pre, c + kChunk), p1, todo.data()), by_pair, mymax, myarg);
+      if (planned) TT[3 * t + 1] = omp_get_wtime();
 #pragma omp barrier
-        if (p0 > 0) gather_earlier(p0, p1);
-      }
-      for (long b = b0; b < b1; ++b) {
-        const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
-        const int32_t c1 = FP[q1];
-        BlockSums bs{};
-        bs.bad_slot = -1;
-        Mat3 sig = Mat3::Zero();
-        for (int32_t c = FP[q0]; c < c1; ++c) {
-          int ph = phase;
-          asm volatile("" : "+r"(ph));  // opaque: no loop unswitching on the phase
-          const PairKey k = K[c];
-          const bool cross = k.i2 >= p1;
-          if (cross != (ph == 0)) {
-            if (ph == 1 && A[c]) {  // computed in phase 0
-              add_stress(F1[c], BR[c], KN[c], ID2[c], sig, bs);
-              AF[k.i1] += F1[c];
-              AT[k.i1] += T1[c];
-            }
-            continue;
-          }
-          // quick rejection of separated candidates (conservative: contact() decides exactly)
-          if (!A[c]) {
-            Vec3 l = X[k.i2] - X[k.i1];
-            l[0] += k.s[0] * L[0];
-            l[1] += k.s[1] * L[1];
-            l[2] += k.s[2] * L[2];
-            const double rs = R[k.i1] + R[k.i2];
-            if (l.squaredNorm() > rs * rs * (1 + 1e-9)) continue;
-          }
-          PairOut o;
-          if (!contact(c, o)) continue;
-          if (ph == 0) {
-            BR[c] = o.l;
-            ID2[c] = o.inv_d2;
-            T1[c] = o.tq1;
-            T2[c] = o.tq2;
-          } else {
-            add_stress(o.f, o.l, o.kn, o.inv_d2, sig, bs);
-            AF[k.i1] += o.f;
-            AT[k.i1] += o.tq1;
-            AF[k.i2] -= o.f;
-            AT[k.i2] += o.tq2;
-          }
-          if (!(o.dn <= thr_lo * o.rmin)) {
-            const double ratio_ov = o.dn / o.rmin;
-            if (ratio_ov > mymax || !(ratio_ov == ratio_ov)) { mymax = ratio_ov == ratio_ov ? ratio_ov : kInf; myarg = c; }
-          }
-        }
-        if (phase == 1) {
-          integrate_block(b, bs);
-          for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
-          BL[b] = bs;
-        }
-      }
+      if (p0 > 0) gather_earlier(p0, p1);
     }
+    int32_t xi = 0;
+    for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, cnt, xi, todo.data(), loc, mymax, myarg);
+    if (team > 1 && planned) TT[3 * t + 2] = omp_get_wtime();
   }
 };
 
@@ -341,12 +636,20 @@ void DemEngineImpl::step_fused() {
   k.atw = prm.twisting_stiffness;
   k.eta_tw = prm.twisting_friction;
   k.with_twist = k.atw > 0;
+  k.scalar_kernel = prm.kernel == "scalar";
   // pairs with dn <= thr_lo * rmin are certainly below the blow-up ratio (no division needed);
   // the others get their exact ratio dn / rmin tracked.
   k.thr_lo = prm.max_overlap_ratio * (1 - 1e-9);
   k.nblocks = static_cast<long>((n + kBlock - 1) / kBlock);
   blocks.assign(k.nblocks, BlockSums{});
   k.BL = blocks.data();
+  if (thread_blocks.size() != static_cast<size_t>(nt) + 1 || thread_blocks[nt] != k.nblocks) balance_threads();
+  k.T = nt;
+  k.RB = thread_blocks.data();
+  k.PRE = pre_pairs.data();
+  k.CP = cross_pairs.data();
+  k.CS = cross_start.data();
+  k.TT = thread_times.data();
   tmax.assign(nt, -1.0);
   targ.assign(nt, -1);
   k.scale = Vec3::Ones() + k.er * k.dt;
@@ -373,6 +676,7 @@ void DemEngineImpl::step_fused() {
   long warg = -1;
   for (int t = 0; t < nt; ++t)
     if (targ[t] >= 0 && (tmax[t] > worst || (tmax[t] == worst && targ[t] < warg))) { worst = tmax[t]; warg = targ[t]; }
+  if (nt > 1) learn_balance();
   tm.forces += omp_get_wtime() - t0;
   check_overlap(worst, warg);
 }

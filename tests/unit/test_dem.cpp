@@ -657,3 +657,78 @@ TEST(DemServo, MixedAxesTriaxialLoading) {
   EXPECT_NEAR(e.stress()(1, 1), 1e5, 0.1e5);
   EXPECT_GT(s.cell.strain_rate[0], 0);  // lateral extension under axial compression
 }
+
+// The vector kernel (four pairs per SIMD batch, the default) against the scalar reference kernel
+// (contact_law.h pair by pair), and the thread counts against each other, bitwise: a sample of
+// 1,200 spheres (five blocks of particles, so that 2 and 3 threads get ranges with pairs reaching
+// into later ranges and own pairs computed before the barrier) compressed fast from loose, with
+// sliding, capped rolling and capped twisting moments, and a second law with cohesion under
+// extension (bonded contacts in tension, broken bonds).
+static State kernel_run(const State& s0, DemParams p, const std::string& kernel, int threads, double rate) {
+  State s = s0;
+  p.kernel = kernel;
+  ServoParams sp;
+  sp.max_strain_rate = 200;
+  DemEngine e(s, p, sp, threads);
+  e.set_stress_goal(0, 1e5);
+  e.set_stress_goal(1, 1e5);
+  e.set_strain_rate_goal(2, rate);
+  e.run(800);
+  e.sync_to_state();
+  return s;
+}
+
+TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
+  State s0 = random_loose_packing(1200, 2e-4, 6e-4, 0.52, 7);
+  {
+    DemParams p;
+    DemEngine e(s0, p, fast_servo(), 1);
+    e.set_isotropic_stress_goal(1e5);
+    e.run(3000);
+    e.sync_to_state();
+  }
+  ASSERT_GT(s0.contacts.size(), 1000u);
+  DemParams twist;
+  twist.friction_angle = 20;
+  twist.rolling_friction = 0.05;
+  twist.twisting_stiffness = 2;
+  twist.twisting_friction = 0.05;
+  DemParams coh;
+  coh.cohesion = 5e4;
+  for (const auto& [p, rate] : {std::make_pair(twist, -20.0), std::make_pair(coh, 20.0)}) {
+    const State ref = kernel_run(s0, p, "scalar", 1, rate);
+    for (const auto& [kernel, threads] : {std::make_pair(std::string("vector"), 1), std::make_pair(std::string("vector"), 2),
+                                          std::make_pair(std::string("vector"), 3), std::make_pair(std::string("scalar"), 2)}) {
+      SCOPED_TRACE(kernel + " kernel, " + std::to_string(threads) + " threads, cohesion " + std::to_string(p.cohesion));
+      const State s = kernel_run(s0, p, kernel, threads, rate);
+      expect_bitwise_equal(ref, s);
+      EXPECT_TRUE(same_bits(ref.contacts.normal_force, s.contacts.normal_force));
+      EXPECT_EQ(ref.contacts.twisting_moment, s.contacts.twisting_moment);
+    }
+    // the run reached the law's branches: contacts sliding at the Coulomb cap, rolling moments
+    // at theirs, and (with cohesion) contacts in tension
+    const double tphi = std::tan(p.friction_angle * M_PI / 180);
+    int sliding = 0, rolling = 0, tension = 0;
+    for (size_t c = 0; c < ref.contacts.size(); ++c) {
+      const double fn = ref.contacts.normal_force[c].norm();
+      const double rmin = std::min(ref.particles.radius[ref.contacts.i1[c]], ref.particles.radius[ref.contacts.i2[c]]);
+      const bool pull = ref.contacts.normal_force[c].dot(ref.contacts.normal[c]) > 0;  // force on 1 along 1 -> 2
+      tension += pull;
+      const double cap = (pull ? 0.0 : fn) + p.cohesion * rmin * rmin;
+      if (ref.contacts.shear_force[c].norm() >= cap * tphi * (1 - 1e-9)) ++sliding;
+      if (ref.contacts.rolling_moment[c].norm() >= cap * p.rolling_friction * rmin * (1 - 1e-9)) ++rolling;
+    }
+    std::printf("cohesion %g: %d sliding, %d rolling at the cap, %d in tension of %zu contacts\n", p.cohesion, sliding, rolling, tension, ref.contacts.size());
+    EXPECT_GT(sliding, 10) << "cohesion " << p.cohesion;
+    EXPECT_GT(rolling, 10) << "cohesion " << p.cohesion;
+    if (p.cohesion > 0) {
+      EXPECT_GT(tension, 10);
+    }
+  }
+}
+
+TEST(DemKernel, KernelChoiceIsChecked) {
+  DemParams p;
+  p.kernel = "simd";
+  EXPECT_THROW(p.validate(), ConfigError);
+}
