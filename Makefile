@@ -27,7 +27,7 @@ LDLIBS   += -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5 -lcholmod -lHYPRE -L/
 DEB_PACKAGES := g++ make libeigen3-dev libcgal-dev libsuitesparse-dev libhdf5-dev hdf5-tools \
   nlohmann-json3-dev libgtest-dev libboost-dev libgmp-dev libmpfr-dev gnuplot-nox pkg-config \
   libopenblas0-pthread nettle-dev python3 paraview python3-paraview python3-h5py xvfb xauth \
-  slurm-wlm munge libhypre-dev
+  slurm-wlm munge libhypre-dev time
 
 BUILD := build
 LIB_SRC   := $(wildcard lib/*.cpp)
@@ -42,7 +42,7 @@ BENCH_BIN := $(BENCH_SRC:tests/bench/%.cpp=$(BUILD)/bench/%)
 LIBA := $(BUILD)/libsuffusion.a
 DEPS_STAMP := $(BUILD)/.deps-ok
 
-.PHONY: all deps test test-sanitize unit-test bench clean default paper fidelity fidelity-quick
+.PHONY: all deps test test-sanitize unit-test bench bench-scaling clean default paper fidelity fidelity-quick
 all: $(TOOLS)
 
 deps: $(DEPS_STAMP)
@@ -110,6 +110,11 @@ test-sanitize: | $(DEPS_STAMP)
 
 bench: $(TOOLS) $(BENCH_BIN)
 	bash tests/bench/run_bench.sh
+
+# Wall time and peak memory of every stage against N (SCALING_N="2000 10000 50000 100000"), with
+# the log-log slopes and plots (tests/bench/run_scaling.sh).
+bench-scaling: $(TOOLS)
+	bash tests/bench/run_scaling.sh
 
 # The README's main command: the default experiment (small, minutes on 2 cores) with its figures.
 EXP ?= data/default

@@ -45,7 +45,7 @@ const std::vector<AnalyseModule>& analyse_modules() {
       module_coordination(), module_triaxial_curves(),  module_strength_vs_erosion(),   module_detach_margin(),
       module_export(),       module_xdmf(),           module_report(),         module_markdown(),              module_sweep(),
       module_fidelity(),     module_fidelity_rev(),   module_fidelity_map(),          module_fidelity_report(),
-      module_ablation(),     module_grid(),             module_fragility(),
+      module_ablation(),     module_grid(),             module_fragility(),             module_scaling(),
   };
   return modules;
 }

@@ -72,6 +72,7 @@ AnalyseModule module_report();
 AnalyseModule module_markdown();
 AnalyseModule module_sweep();
 AnalyseModule module_fragility();      // lib/analyse_fragility.cpp
+AnalyseModule module_scaling();        // lib/analyse_scaling.cpp
 AnalyseModule module_grid();          // lib/analyse_grid.cpp         // lib/analyse_sweep.cpp
 AnalyseModule module_fidelity();      // lib/analyse_fidelity.cpp
 AnalyseModule module_fidelity_rev();

@@ -11,6 +11,9 @@
 // (phase 0, before a barrier, stored per pair) and then added by both owners at their place in
 // pair-key order, so results do not depend on the thread count nor on when the Verlet list was
 // rebuilt.
+// The vector types are local to this file (inline functions of an anonymous namespace): the
+// AVX argument-passing ABI note of a build without AVX does not apply.
+#pragma GCC diagnostic ignored "-Wpsabi"
 #include <omp.h>
 
 #include <algorithm>

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include <omp.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -321,9 +322,13 @@ int run_tool(int argc, char** argv, const ToolSpec& spec) {
     check_finite_state(ctx.state);
     write_state_atomic(ctx.state, o.out);
     // one line per finished tool, with its time (shown with --brief too: the pipelines' line per stage)
-    char done[160];
-    std::snprintf(done, sizeof done, "wrote %zu particles in %.2f s", ctx.state.particles.size(),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+    // and its peak resident memory (the process's high-water mark, state and engine included)
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    char done[200];
+    std::snprintf(done, sizeof done, "wrote %zu particles in %.2f s, peak memory %.1f MiB", ctx.state.particles.size(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(),
+                  static_cast<double>(ru.ru_maxrss) / 1024.0);
     Progress::result_line(spec.name, std::string(done) + " to " + o.out);
     return 0;
   } catch (const Error& e) {
