@@ -215,6 +215,28 @@ void DemEngineImpl::balance_threads() {
       if (key[c].i2 >= p1) cross_pairs.push_back(static_cast<int32_t>(c));
     cross_start[t + 1] = static_cast<int32_t>(cross_pairs.size());
   }
+  // the packed slots: particle by particle of the later ranges, its pairs with an i1 of an earlier
+  // range in adjacency (key) order, as gather_earlier reads them
+  std::vector<int32_t> slot_of(key.size(), -1);
+  gather_start.assign(n + 1, 0);
+  int32_t slots = 0;
+  for (int t = 0; t < nt; ++t) {
+    const long p0 = std::min(n, thread_blocks[t] * kBlock), p1 = std::min(n, thread_blocks[t + 1] * kBlock);
+    for (long p = p0; p < p1; ++p) {
+      gather_start[p] = slots;
+      for (int32_t e = adj_start[p]; e < adj_start[p + 1]; ++e) {
+        const int32_t c = adj[e];
+        if (key[c].i1 >= p0) break;
+        slot_of[c] = slots++;
+      }
+    }
+  }
+  gather_start[n] = slots;
+  cross_slot.resize(cross_pairs.size());
+  for (size_t e = 0; e < cross_pairs.size(); ++e) cross_slot[e] = slot_of[cross_pairs[e]];
+  packed_f.assign(slots, Vec3::Zero());
+  packed_t.assign(slots, Vec3::Zero());
+  packed_active.assign(slots, 0);
   long most = 0;
   for (int t = 0; t < nt; ++t) most = std::max<long>(most, cross_start[t + 1] - cross_start[t]);
   pre_base.assign(nt, 0);
@@ -306,7 +328,9 @@ size_t DemEngineImpl::memory() const {
   auto cap = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return cap(inv_mass) + cap(inv_inertia) + cap(disp) + cap(wrapd) + cap(key) + cap(active) + cap(shear) +
          cap(roll) + cap(twist) + cap(f1) + cap(t1) + cap(t2) + cap(branch) + cap(kn) + cap(kr) + cap(adj_start) + cap(first_pair) +
-         cap(adj) + cap(blocks) + cap(scratch) + cap(acc_f) + cap(acc_t) + cap(branch_inv_d2);
+         cap(adj) + cap(blocks) + cap(scratch) + cap(acc_f) + cap(acc_t) + cap(branch_inv_d2) + cap(cross_pairs) +
+         cap(cross_start) + cap(pre_pairs) + cap(cross_slot) + cap(gather_start) + cap(packed_f) + cap(packed_t) +
+         cap(packed_active);
 }
 
 }  // namespace suff

@@ -77,6 +77,12 @@ class DemEngineImpl {
   std::vector<int32_t> cross_pairs, cross_start, pre_pairs;
   std::vector<double> pre_extra, pre_base;
   std::vector<double> thread_times;  // per thread and step: start, barrier, end (omp_get_wtime)
+  // The cross pairs' contributions to their i2, packed by their owner before the barrier in the
+  // order the owner of i2 adds them after it: cross pair cross_pairs[e] goes to slot
+  // cross_slot[e]; particle p (of a later range) reads the slots [gather_start[p], gather_start[p + 1]).
+  std::vector<int32_t> cross_slot, gather_start;
+  std::vector<Vec3> packed_f, packed_t;
+  std::vector<uint8_t> packed_active;
   std::vector<Vec3> acc_f, acc_t;       // per particle: force / torque sums of the step (zero between steps)
   Vec3 edges_at_rebuild{1, 1, 1};
   double max_disp = 0;

@@ -158,6 +158,11 @@ struct StepKernel {
   const int32_t* CP;   // the cross pairs of thread t: CP[CS[t] .. CS[t + 1])
   const int32_t* CS;
   double* TT;          // per thread: start, barrier and end times of the step
+  const int32_t* XS;   // slot of cross pair CP[e] in the packed arrays
+  const int32_t* GS;   // particle p's packed slots: [GS[p], GS[p + 1])
+  Vec3* XF;            // packed per cross pair: force on 1, torque on 2, contact flag
+  Vec3* XT;
+  uint8_t* XA;
   // constants of the step
   Vec3 L, er, scale, Lnew;
   double dt, ratio, eta, coh, tphi, atw, eta_tw, thr_lo, lam;
@@ -431,6 +436,18 @@ struct StepKernel {
     }
   }
 
+  // After the barrier: the contributions of earlier ranges' pairs to the particles [p0, p1), as
+  // gather_earlier adds them, read from the packed copies their owners made (one stream instead of
+  // scattered reads of other threads' per-pair arrays).
+  DEM_INLINE void gather_packed(int32_t p0, int32_t p1) const {
+    for (int32_t p = p0; p < p1; ++p)
+      for (int32_t e = GS[p]; e < GS[p + 1]; ++e) {
+        if (!XA[e]) continue;
+        AF[p] -= XF[e];
+        AT[p] += XT[e];
+      }
+  }
+
   // After the barrier: the contributions of earlier ranges' pairs (computed in their phase 0) to
   // the particles [p0, p1) of this range, first in pair-key order.
   DEM_INLINE void gather_earlier(int32_t p0, int32_t p1) const {
@@ -576,14 +593,29 @@ struct StepKernel {
     if (team > 1) {
       if (planned) TT[3 * t] = omp_get_wtime();
       // the cross pairs, then own pairs up to PRE[t], by chunks
-      for (int32_t e = 0; e < cnt; e += kChunk)
-        compute_todo(todo.data(), select_listed(list + e, std::min(kChunk, cnt - e), todo.data()), by_pair, mymax, myarg);
+      for (int32_t e = 0; e < cnt; e += kChunk) {
+        const int32_t m = std::min(kChunk, cnt - e);
+        compute_todo(todo.data(), select_listed(list + e, m, todo.data()), by_pair, mymax, myarg);
+        // what the owners of the later ranges add: packed in the order they read it
+        if (planned)
+          for (int32_t q = e; q < e + m; ++q) {
+            const int32_t c = list[q], slot = XS[CS[t] + q];
+            XA[slot] = A[c];
+            if (A[c]) {
+              XF[slot] = F1[c];
+              XT[slot] = T2[c];
+            }
+          }
+      }
       if (planned) pre = PRE[t];
       for (int32_t c = FP[p0]; c < pre; c += kChunk)
         compute_todo(todo.data(), select_own(c, std::min(pre, c + kChunk), p1, todo.data()), by_pair, mymax, myarg);
       if (planned) TT[3 * t + 1] = omp_get_wtime();
 #pragma omp barrier
-      if (p0 > 0) gather_earlier(p0, p1);
+      if (p0 > 0) {
+        if (planned) gather_packed(p0, p1);
+        else gather_earlier(p0, p1);
+      }
     }
     int32_t xi = 0;
     for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, cnt, xi, todo.data(), loc, mymax, myarg);
@@ -653,6 +685,11 @@ void DemEngineImpl::step_fused() {
   k.CP = cross_pairs.data();
   k.CS = cross_start.data();
   k.TT = thread_times.data();
+  k.XS = cross_slot.data();
+  k.GS = gather_start.data();
+  k.XF = packed_f.data();
+  k.XT = packed_t.data();
+  k.XA = packed_active.data();
   tmax.assign(nt, -1.0);
   targ.assign(nt, -1);
   k.scale = Vec3::Ones() + k.er * k.dt;
