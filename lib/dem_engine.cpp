@@ -279,6 +279,7 @@ void DemEngineImpl::learn_balance() {
 
 void DemEngineImpl::run(int64_t steps) {
   for (int64_t s = 0; s < steps; ++s) {
+    keep_forces = s == steps - 1;  // the observables after run() read every contact's force
     step_fused();
     finish_step();
   }

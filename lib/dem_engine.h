@@ -61,7 +61,10 @@ class DemEngineImpl {
   // Verlet pairs (sorted by key) with history and per-step outputs
   std::vector<PairKey> key;
   std::vector<uint8_t> active;
+  // f1: force on particle 1 of each contact, complete after the last step of run() (keep_forces);
+  // on other steps only for the pairs whose sums are added after the barrier
   std::vector<Vec3> shear, roll, f1, t1, t2, branch;
+  bool keep_forces = true;
   std::vector<double> twist;           // twisting moment on particle 1 along n (scalar, N m)
   std::vector<double> kn, kr;
   std::vector<double> branch_inv_d2;   // 1/|branch|^2 of the phase-0 pairs

@@ -100,8 +100,10 @@ DEM_INLINE V4 cap_magnitude4(const V4& v, d4 cap) {
 }
 
 // Where the law's per-contact outputs go: at the pair's index (by_pair: read after the barrier or
-// later in the step) or at a chunk position (the thread's buffer, summed at once).
+// later in the step) or at a chunk position (the thread's buffer, summed at once). The force on 1
+// goes to the pair as well on the last step of a run (keep_f1), for the observables.
 struct Outs {
+  Vec3* f1;
   Vec3* t1;
   Vec3* t2;
   Vec3* br;
@@ -167,6 +169,7 @@ struct StepKernel {
   Vec3 L, er, scale, Lnew;
   double dt, ratio, eta, coh, tphi, atw, eta_tw, thr_lo, lam;
   bool with_twist, need_stiffness, scalar_kernel;
+  bool keep_f1;  // every contact's force on 1 into F1 (the last step of a run: the observables read it)
   const std::vector<Vec3>* E;  // external forces, nullptr = none
   bool ext_remove_mean;
   Vec3 ext_mean_acc;
@@ -232,7 +235,6 @@ struct StepKernel {
     SH[c] = fs;
     RO[c] = mr;
     const Vec3 f = fs - fn * n;
-    F1[c] = f;
     const Vec3 nxf = n.cross(fs);
     o.f = f;
     if (with_twist) {
@@ -268,6 +270,8 @@ struct StepKernel {
       PairOut o;
       if (!contact(c, o)) continue;
       const int32_t e = out.by_pair ? c : base + q;
+      if (keep_f1 && !out.by_pair) F1[c] = o.f;
+      out.f1[e] = o.f;
       out.br[e] = o.l;
       out.id2[e] = o.inv_d2;
       out.t1[e] = o.tq1;
@@ -378,8 +382,9 @@ struct StepKernel {
       SH[c] = lane(fs, q);
       RO[c] = lane(mr, q);
       if (with_twist) TW[c] = mt[q];
-      F1[c] = lane(f, q);
       const int32_t e = out.by_pair ? c : base + q;
+      if (keep_f1 && !out.by_pair) F1[c] = lane(f, q);
+      out.f1[e] = lane(f, q);
       out.t1[e] = lane(tq1, q);
       out.t2[e] = lane(tq2, q);
       out.br[e] = lane(l, q);
@@ -493,14 +498,14 @@ struct StepKernel {
   }
 
   // Stress and the sums of one contact (cross pairs add only to their i1; the owner of i2 gathers).
-  DEM_INLINE void add_pair(int32_t c, int32_t p1, const Vec3& t1, const Vec3& t2, const Vec3& br, double id2, Mat3& sig,
-                           BlockSums& bs) const {
+  DEM_INLINE void add_pair(int32_t c, int32_t p1, const Vec3& f1, const Vec3& t1, const Vec3& t2, const Vec3& br,
+                           double id2, Mat3& sig, BlockSums& bs) const {
     const PairKey k = K[c];
-    add_stress(F1[c], br, KN[c], id2, sig, bs);
-    AF[k.i1] += F1[c];
+    add_stress(f1, br, KN[c], id2, sig, bs);
+    AF[k.i1] += f1;
     AT[k.i1] += t1;
     if (k.i2 < p1) {
-      AF[k.i2] -= F1[c];
+      AF[k.i2] -= f1;
       AT[k.i2] += t2;
     }
   }
@@ -526,10 +531,10 @@ struct StepKernel {
         int32_t e = 0;
         for (int32_t c = ca; c < cb; ++c) {
           if (e < nt && todo[e] == c) {
-            if (A[c]) add_pair(c, p1, loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
+            if (A[c]) add_pair(c, p1, loc.f1[e], loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
             ++e;
           } else if (A[c]) {
-            add_pair(c, p1, T1[c], T2[c], BR[c], ID2[c], sig, bs);
+            add_pair(c, p1, F1[c], T1[c], T2[c], BR[c], ID2[c], sig, bs);
           }
         }
         while (xi < xn && xl[xi] < cb) ++xi;
@@ -541,12 +546,12 @@ struct StepKernel {
       while (xi < xn && xl[xi] < cb) {
         const int32_t x = xl[xi];
         for (; e < nt && todo[e] < x; ++e)
-          if (A[todo[e]]) add_pair(todo[e], p1, loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
-        if (A[x]) add_pair(x, p1, T1[x], T2[x], BR[x], ID2[x], sig, bs);
+          if (A[todo[e]]) add_pair(todo[e], p1, loc.f1[e], loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
+        if (A[x]) add_pair(x, p1, F1[x], T1[x], T2[x], BR[x], ID2[x], sig, bs);
         ++xi;
       }
       for (; e < nt; ++e)
-        if (A[todo[e]]) add_pair(todo[e], p1, loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
+        if (A[todo[e]]) add_pair(todo[e], p1, loc.f1[e], loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
     }
     integrate_block(b, bs);
     for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
@@ -578,10 +583,10 @@ struct StepKernel {
     myarg = -1;
     // the thread's buffers: the pairs to compute, and the law's outputs of a chunk
     std::vector<int32_t> todo(kChunk);
-    std::vector<Vec3> lt1(kChunk), lt2(kChunk), lbr(kChunk);
+    std::vector<Vec3> lf1(kChunk), lt1(kChunk), lt2(kChunk), lbr(kChunk);
     std::vector<double> lid2(kChunk);
-    const Outs loc{lt1.data(), lt2.data(), lbr.data(), lid2.data(), false};
-    const Outs by_pair{T1, T2, BR, ID2, true};
+    const Outs loc{lf1.data(), lt1.data(), lt2.data(), lbr.data(), lid2.data(), false};
+    const Outs by_pair{F1, T1, T2, BR, ID2, true};
     int32_t pre = FP[p0];  // the own pairs before this one are computed before the barrier
     // the cross pairs in pair order: listed at the rebuild, or found by a scan
     std::vector<int32_t> scanned;
@@ -672,6 +677,7 @@ void DemEngineImpl::step_fused() {
   k.eta_tw = prm.twisting_friction;
   k.with_twist = k.atw > 0;
   k.scalar_kernel = prm.kernel == "scalar";
+  k.keep_f1 = keep_forces;
   // pairs with dn <= thr_lo * rmin are certainly below the blow-up ratio (no division needed);
   // the others get their exact ratio dn / rmin tracked.
   k.thr_lo = prm.max_overlap_ratio * (1 - 1e-9);

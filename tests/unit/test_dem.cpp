@@ -664,7 +664,8 @@ TEST(DemServo, MixedAxesTriaxialLoading) {
 // into later ranges and own pairs computed before the barrier) compressed fast from loose, with
 // sliding, capped rolling and capped twisting moments, and a second law with cohesion under
 // extension (bonded contacts in tension, broken bonds).
-static State kernel_run(const State& s0, DemParams p, const std::string& kernel, int threads, double rate) {
+static State kernel_run(const State& s0, DemParams p, const std::string& kernel, int threads, double rate,
+                        std::vector<ParticleContactSummary>* summaries = nullptr) {
   State s = s0;
   p.kernel = kernel;
   ServoParams sp;
@@ -675,6 +676,8 @@ static State kernel_run(const State& s0, DemParams p, const std::string& kernel,
   e.set_strain_rate_goal(2, rate);
   e.run(800);
   e.sync_to_state();
+  if (summaries) *summaries = e.all_particle_contacts();
+  s.unbalanced_force = e.unbalanced_force();
   return s;
 }
 
@@ -696,12 +699,21 @@ TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
   DemParams coh;
   coh.cohesion = 5e4;
   for (const auto& [p, rate] : {std::make_pair(twist, -20.0), std::make_pair(coh, 20.0)}) {
-    const State ref = kernel_run(s0, p, "scalar", 1, rate);
+    std::vector<ParticleContactSummary> ref_sum, sum;
+    const State ref = kernel_run(s0, p, "scalar", 1, rate, &ref_sum);
     for (const auto& [kernel, threads] : {std::make_pair(std::string("vector"), 1), std::make_pair(std::string("vector"), 2),
                                           std::make_pair(std::string("vector"), 3), std::make_pair(std::string("scalar"), 2)}) {
       SCOPED_TRACE(kernel + " kernel, " + std::to_string(threads) + " threads, cohesion " + std::to_string(p.cohesion));
-      const State s = kernel_run(s0, p, kernel, threads, rate);
+      const State s = kernel_run(s0, p, kernel, threads, rate, &sum);
       expect_bitwise_equal(ref, s);
+      // the observables of the last step: every contact's force (summaries, unbalanced force)
+      EXPECT_EQ(ref.unbalanced_force, s.unbalanced_force);
+      ASSERT_EQ(ref_sum.size(), sum.size());
+      for (size_t i = 0; i < sum.size(); ++i) {
+        EXPECT_EQ(0, std::memcmp(ref_sum[i].force_sum.data(), sum[i].force_sum.data(), sizeof(Vec3))) << "particle " << i;
+        EXPECT_EQ(ref_sum[i].mean_force, sum[i].mean_force) << "particle " << i;
+        EXPECT_EQ(ref_sum[i].contact_count, sum[i].contact_count) << "particle " << i;
+      }
       EXPECT_TRUE(same_bits(ref.contacts.normal_force, s.contacts.normal_force));
       EXPECT_EQ(ref.contacts.twisting_moment, s.contacts.twisting_moment);
     }
