@@ -131,6 +131,10 @@ void Amg::build(const AmgMatrix& A0, const AmgOptions& o) {
   const double theta = o.strength, prune = o.prune;
   const int coarse_size = static_cast<int>(o.coarse_size);
   SpMat A = A0;
+  // Levels are built in place and the matrices swapped into them: no copy of a level's operators,
+  // and no reallocation of the level list (which would copy every level built so far).
+  levels_.clear();
+  levels_.reserve(26);
   while (A.rows() > coarse_size && levels_.size() < 25) {
     const int n = static_cast<int>(A.rows());
     Eigen::VectorXd d = A.diagonal();
@@ -140,10 +144,17 @@ void Amg::build(const AmgMatrix& A0, const AmgOptions& o) {
     Eigen::VectorXd invd = d.cwiseInverse();
     SpMat P = smoothed_prolongation(A, d, invd, theta, agg, na, prune);
     SpMat R = P.transpose();
-    SpMat AP = A * P;
-    SpMat Ac = R * AP;
-    levels_.push_back(Level{A, P, R, invd});
-    A = Ac;
+    SpMat Ac;
+    {
+      const SpMat AP = A * P;
+      Ac = R * AP;
+    }
+    Level& lv = levels_.emplace_back();
+    lv.A.swap(A);
+    lv.P.swap(P);
+    lv.R.swap(R);
+    lv.invdiag.swap(invd);
+    A.swap(Ac);
   }
   if (levels_.empty()) levels_.push_back(Level{A, SpMat(), SpMat(), A.diagonal().cwiseInverse()});
   coarse_ = Eigen::SparseMatrix<double>(A);
