@@ -116,19 +116,21 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
   const double cond_factor = kappa / (2.0 * viscosity);
   int guarded = 0, clamped = 0;
 
+  for (int q = 0; q < nth; ++q)
+    if (tri.tets[owned[q].first].neighbour_shift[owned[q].second].cwiseAbs().maxCoeff() > 127)
+      throw RuntimeFailure("build_pore_network: a throat crosses more than 127 periods of the cell");
 #pragma omp parallel for schedule(static) reduction(+ : guarded, clamped)
   for (int q = 0; q < nth; ++q) {
     const int t = owned[q].first, f = owned[q].second;
     const PeriodicTet& T = tri.tets[t];
     Throat& th = net.throats[q];
     th.pore = {t, T.neighbour[f]};
-    th.shift = T.neighbour_shift[f];
+    th.shift = T.neighbour_shift[f].cast<int8_t>();
     Vec3 v[3];
     double R[3];
     for (int s = 0, k = 0; s < 4; ++s) {
       if (s == f) continue;
       th.sphere[k] = T.sphere[s];
-      th.sphere_shift[k] = T.shift[s];
       v[k] = tri.vertex(T, s);
       R[k] = tri.radius[T.sphere[s]];
       ++k;

@@ -42,9 +42,10 @@ struct Pore {
 
 struct Throat {
   std::array<int, 2> pore;            // pore[1] is taken at its image translated by shift * L
-  Int3 shift{0, 0, 0};
+  // whole periods (0 or 1 in magnitude except in cells a few spheres wide; build_pore_network
+  // refuses beyond 127), in 8 bits: a network holds about 12 throats per sphere
+  Eigen::Matrix<int8_t, 3, 1> shift{0, 0, 0};
   std::array<int, 3> sphere;          // the facet's spheres
-  std::array<Int3, 3> sphere_shift;   // sphere k sits at x[sphere[k]] + sphere_shift[k] * L (pore[0] frame)
   Vec3 normal{0, 0, 0};               // unit normal from pore[0] into pore[1]
   double area = 0;                    // triangle area (m^2)
   double fluid_area = 0;              // m^2
