@@ -128,9 +128,15 @@ int keep_every_aggregate(AmgMatrix& P, const std::vector<int>& agg) {
 }
 
 void Amg::build(const AmgMatrix& A0, const AmgOptions& o) {
+  AmgMatrix copy = A0;
+  build(std::move(copy), o);
+}
+
+void Amg::build(AmgMatrix&& A0, const AmgOptions& o) {
   const double theta = o.strength, prune = o.prune;
   const int coarse_size = static_cast<int>(o.coarse_size);
-  SpMat A = A0;
+  SpMat A;
+  A.swap(A0);
   // Levels are built in place and the matrices swapped into them: no copy of a level's operators,
   // and no reallocation of the level list (which would copy every level built so far).
   levels_.clear();

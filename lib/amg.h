@@ -48,6 +48,10 @@ class Amg {
   // Builds the hierarchy of A (see above). Throws RuntimeFailure if the coarsest factorisation fails.
   // Uses o.strength, o.coarse_size and o.prune (o.max_iterations is amg_pcg's).
   void build(const AmgMatrix& A0, const AmgOptions& o = AmgOptions());
+  // The same, taking the matrix over (no copy of it is kept besides the finest level's, fine()).
+  void build(AmgMatrix&& A0, const AmgOptions& o = AmgOptions());
+  // The matrix of the finest level: the one given to build.
+  const AmgMatrix& fine() const { return levels_.front().A; }
   // One V-cycle applied to b, result in x (x = M^-1 b). Work vectors are kept per level so that the
   // large temporaries are not reallocated at every iteration (hence not thread-safe).
   void apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;

@@ -144,15 +144,15 @@ AmgMatrix system_matrix(const PressureSystem& sys) {
 void solve_amg(const PressureSystem& sys, double cg_tolerance, const AmgOptions& o, std::vector<double>& p, double& t1,
                double& t2, SolverStats* stats) {
   const int n = sys.n;
-  const AmgMatrix A = system_matrix(sys);
+  AmgMatrix A = system_matrix(sys);
   t1 = now_seconds();
   Amg amg;
-  amg.build(A, o);
+  amg.build(std::move(A), o);  // the hierarchy keeps the one copy of the matrix (amg.fine())
   t2 = now_seconds();
   Eigen::Map<const Eigen::VectorXd> bm(sys.rhs.data(), n);
   Eigen::VectorXd b = bm, x;
   double res = 0;
-  int it = amg_pcg(A, amg, b, x, cg_tolerance, static_cast<int>(o.max_iterations), &res);
+  int it = amg_pcg(amg.fine(), amg, b, x, cg_tolerance, static_cast<int>(o.max_iterations), &res);
   if (stats) {
     stats->iterations = it;
     stats->levels = amg.levels();
