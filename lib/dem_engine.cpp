@@ -188,11 +188,16 @@ void DemEngineImpl::rebuild() {
   tm.rebuilds++;
 }
 
+long DemEngineImpl::block_first_pair(long b) const {
+  const long n = static_cast<long>(P.size());
+  return first_pair[std::min(n, b * dem_detail::kBlock)];
+}
+
 void DemEngineImpl::balance_threads() {
   using dem_detail::kBlock;
   const long n = static_cast<long>(P.size());
   const long nblocks = (n + kBlock - 1) / kBlock;
-  const auto pair_at = [&](long b) { return static_cast<long>(first_pair[std::min(n, b * kBlock)]); };
+  const auto pair_at = [this](long b) { return block_first_pair(b); };
   // ranges of whole blocks holding about total / nt pairs each (a pair belongs to its i1's range)
   thread_blocks.assign(nt + 1, nblocks);
   thread_blocks[0] = 0;
@@ -216,11 +221,11 @@ void DemEngineImpl::balance_threads() {
     cross_start[t + 1] = static_cast<int32_t>(cross_pairs.size());
   }
   // the packed slots: particle by particle of the later ranges, its pairs with an i1 of an earlier
-  // range in adjacency (key) order, as gather_earlier reads them
-  std::vector<int32_t> slot_of(key.size(), -1);
-  gather_start.assign(n + 1, 0);
+  // range in adjacency (key) order, as gather_earlier reads them (none with one thread)
+  std::vector<int32_t> slot_of(nt > 1 ? key.size() : 0, -1);
+  gather_start.assign(nt > 1 ? n + 1 : 0, 0);
   int32_t slots = 0;
-  for (int t = 0; t < nt; ++t) {
+  for (int t = 1; t < nt; ++t) {
     const long p0 = std::min(n, thread_blocks[t] * kBlock), p1 = std::min(n, thread_blocks[t + 1] * kBlock);
     for (long p = p0; p < p1; ++p) {
       gather_start[p] = slots;
@@ -231,7 +236,7 @@ void DemEngineImpl::balance_threads() {
       }
     }
   }
-  gather_start[n] = slots;
+  if (nt > 1) gather_start[n] = slots;
   cross_slot.resize(cross_pairs.size());
   for (size_t e = 0; e < cross_pairs.size(); ++e) cross_slot[e] = slot_of[cross_pairs[e]];
   packed_f.assign(slots, Vec3::Zero());
@@ -247,9 +252,7 @@ void DemEngineImpl::balance_threads() {
 }
 
 void DemEngineImpl::learn_balance() {
-  using dem_detail::kBlock;
-  const long n = static_cast<long>(P.size());
-  const auto pair_at = [&](long b) { return static_cast<long>(first_pair[std::min(n, b * kBlock)]); };
+  const auto pair_at = [this](long b) { return block_first_pair(b); };
   pre_pairs.assign(nt, 0);
   if (nt > 1 && thread_times[1] > 0) {
     // seconds per own pair after the barrier, and each thread's lead at the barrier

@@ -112,6 +112,7 @@ class DemEngineImpl {
   void load_contacts();       // wrap positions into [0, L), load state.contacts as history
   void drop_twist_if_off();   // no twisting history without a twisting stiffness
   void rebuild();             // new Verlet list, history moved over by key, adjacency
+  long block_first_pair(long b) const;  // the first pair of block b (its i1 in the block or later)
   void balance_threads();     // thread_blocks, cross pairs and pre_base from the pair counts
   void learn_balance();       // pre_extra and pre_pairs from the times of the last step
   void run(int64_t steps);

@@ -115,7 +115,7 @@ constexpr int32_t kChunk = 256;  // pairs per chunk of the law (its outputs stay
 // What the contact law gives back for one pair.
 struct PairOut {
   Vec3 f, tq1, tq2, l;
-  double inv_d2, kn, dn, rmin;
+  double inv_d2, dn, rmin;
 };
 
 // One step's view of the engine: raw arrays and the constants of the step, set up once per step
@@ -249,14 +249,16 @@ struct StepKernel {
     }
     o.l = l;
     o.inv_d2 = inv_d * inv_d;
-    o.kn = knc;
     o.dn = dn;
     o.rmin = rmin;
     return true;
   }
 
-  // The largest overlap ratio so far (NaN counts as infinite), ties to the lower pair index.
-  DEM_INLINE static void track_overlap(double ratio_ov, long c, double& mymax, long& myarg) {
+  // The largest overlap ratio dn / rmin so far among the contacts above thr_lo (NaN counts as
+  // infinite), ties to the lower pair index.
+  DEM_INLINE void track_overlap(double dn, double rmin, long c, double& mymax, long& myarg) const {
+    if (dn <= thr_lo * rmin) return;
+    const double ratio_ov = dn / rmin;
     const double r = ratio_ov == ratio_ov ? ratio_ov : kInf;
     if (r > mymax || (r == mymax && c < myarg)) { mymax = r; myarg = c; }
   }
@@ -276,10 +278,7 @@ struct StepKernel {
       out.id2[e] = o.inv_d2;
       out.t1[e] = o.tq1;
       out.t2[e] = o.tq2;
-      if (!(o.dn <= thr_lo * o.rmin)) {
-        const double ratio_ov = o.dn / o.rmin;
-        track_overlap(ratio_ov, c, mymax, myarg);
-      }
+      track_overlap(o.dn, o.rmin, c, mymax, myarg);
     }
   }
 
@@ -389,10 +388,7 @@ struct StepKernel {
       out.t2[e] = lane(tq2, q);
       out.br[e] = lane(l, q);
       out.id2[e] = id2[q];
-      if (!(dn[q] <= thr_lo * rmin[q])) {
-        const double ratio_ov = dn[q] / rmin[q];
-        track_overlap(ratio_ov, c, mymax, myarg);
-      }
+      track_overlap(dn[q], rmin[q], c, mymax, myarg);
     }
   }
 
@@ -581,11 +577,12 @@ struct StepKernel {
     const int32_t p1 = static_cast<int32_t>(std::min<size_t>(n, b1 * kBlock));
     mymax = -1;
     myarg = -1;
-    // the thread's buffers: the pairs to compute, and the law's outputs of a chunk
-    std::vector<int32_t> todo(kChunk);
-    std::vector<Vec3> lf1(kChunk), lt1(kChunk), lt2(kChunk), lbr(kChunk);
-    std::vector<double> lid2(kChunk);
-    const Outs loc{lf1.data(), lt1.data(), lt2.data(), lbr.data(), lid2.data(), false};
+    // the thread's buffers, on its stack (about 28 KB): the pairs to compute, and the law's outputs
+    // of a chunk
+    int32_t todo[kChunk];
+    Vec3 lf1[kChunk], lt1[kChunk], lt2[kChunk], lbr[kChunk];
+    double lid2[kChunk];
+    const Outs loc{lf1, lt1, lt2, lbr, lid2, false};
     const Outs by_pair{F1, T1, T2, BR, ID2, true};
     int32_t pre = FP[p0];  // the own pairs before this one are computed before the barrier
     // the cross pairs in pair order: listed at the rebuild, or found by a scan
@@ -600,7 +597,7 @@ struct StepKernel {
       // the cross pairs, then own pairs up to PRE[t], by chunks
       for (int32_t e = 0; e < cnt; e += kChunk) {
         const int32_t m = std::min(kChunk, cnt - e);
-        compute_todo(todo.data(), select_listed(list + e, m, todo.data()), by_pair, mymax, myarg);
+        compute_todo(todo, select_listed(list + e, m, todo), by_pair, mymax, myarg);
         // what the owners of the later ranges add: packed in the order they read it
         if (planned)
           for (int32_t q = e; q < e + m; ++q) {
@@ -614,7 +611,7 @@ struct StepKernel {
       }
       if (planned) pre = PRE[t];
       for (int32_t c = FP[p0]; c < pre; c += kChunk)
-        compute_todo(todo.data(), select_own(c, std::min(pre, c + kChunk), p1, todo.data()), by_pair, mymax, myarg);
+        compute_todo(todo, select_own(c, std::min(pre, c + kChunk), p1, todo), by_pair, mymax, myarg);
       if (planned) TT[3 * t + 1] = omp_get_wtime();
 #pragma omp barrier
       if (p0 > 0) {
@@ -623,7 +620,7 @@ struct StepKernel {
       }
     }
     int32_t xi = 0;
-    for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, cnt, xi, todo.data(), loc, mymax, myarg);
+    for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, cnt, xi, todo, loc, mymax, myarg);
     if (team > 1 && planned) TT[3 * t + 2] = omp_get_wtime();
   }
 };
@@ -684,7 +681,7 @@ void DemEngineImpl::step_fused() {
   k.nblocks = static_cast<long>((n + kBlock - 1) / kBlock);
   blocks.assign(k.nblocks, BlockSums{});
   k.BL = blocks.data();
-  if (thread_blocks.size() != static_cast<size_t>(nt) + 1 || thread_blocks[nt] != k.nblocks) balance_threads();
+  // the threads' plan: made at every rebuild (the constructor's and set_params' included)
   k.T = nt;
   k.RB = thread_blocks.data();
   k.PRE = pre_pairs.data();
