@@ -219,6 +219,12 @@ double available_memory_bytes() {
   return pages > 0 && size > 0 ? double(pages) * double(size) : 0.0;
 }
 
+double peak_resident_bytes() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_maxrss) * 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
 void require_memory(const std::string& what, double bytes) {
   const double have = available_memory_bytes();
   if (have > 0 && bytes > have) {
@@ -323,12 +329,10 @@ int run_tool(int argc, char** argv, const ToolSpec& spec) {
     write_state_atomic(ctx.state, o.out);
     // one line per finished tool, with its time (shown with --brief too: the pipelines' line per stage)
     // and its peak resident memory (the process's high-water mark, state and engine included)
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
     char done[200];
     std::snprintf(done, sizeof done, "wrote %zu particles in %.2f s, peak memory %.1f MiB", ctx.state.particles.size(),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(),
-                  static_cast<double>(ru.ru_maxrss) / 1024.0);
+                  peak_resident_bytes() / (1024.0 * 1024.0));
     Progress::result_line(spec.name, std::string(done) + " to " + o.out);
     return 0;
   } catch (const Error& e) {

@@ -51,6 +51,9 @@ const char* project_version();
 // The memory this machine can give now (MemAvailable of /proc/meminfo, else the physical memory),
 // in bytes; 0 when unknown.
 double available_memory_bytes();
+// The process's peak resident memory so far (the kernel's high-water mark, getrusage), in bytes:
+// what each tool's closing line reports, and the benchmarks.
+double peak_resident_bytes();
 // Throws RuntimeFailure "<what> needs about X GB, more than the Y GB this machine has available"
 // when `bytes` exceeds the available memory (nothing is checked when it is unknown). Called before a
 // stage allocates what grows with the particle count, so that a sample too large for the machine is

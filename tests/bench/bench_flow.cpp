@@ -23,6 +23,7 @@
 #include "flow_solver.h"
 #include "stage_flow.h"  // kozeny_carman
 #include "state_io.h"
+#include "tool.h"  // peak_resident_bytes
 #include "triangulation.h"
 
 using namespace suff;
@@ -33,14 +34,6 @@ double cpu_seconds() {
   rusage u;
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-long peak_rss_kb() {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::atol(line.c_str() + 6);
-  return -1;
 }
 
 bool read_raw(const std::string& path, std::vector<Vec3>& x, std::vector<double>& r, Vec3& L) {
@@ -102,7 +95,7 @@ void run(const std::string& label, const std::vector<Vec3>& x, const std::vector
               t.triangulate, t.geometry, t.assemble, t.factorise, t.solve, t.forces, t.total(), repeat,
               fp.solver.c_str());
   std::printf("  per sphere: %.2f us;  process CPU time of that solve %.4f s;  peak RSS %.1f MB\n",
-              1e6 * t.total() / x.size(), best_cpu, peak_rss_kb() / 1024.0);
+              1e6 * t.total() / x.size(), best_cpu, peak_resident_bytes() / (1024.0 * 1024.0));
   {
     // Process CPU time per phase (robust to other load on the machine), from the building blocks.
     double c0 = cpu_seconds();
