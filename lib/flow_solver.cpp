@@ -54,7 +54,7 @@ PressureSystem assemble(const PoreNetwork& net, const Vec3& grad_p) {
   tj.reserve(nth + n);
   tx.reserve(nth + n);
   for (const Throat& th : net.throats) {
-    const double c = th.conductance / th.length;
+    const double c = th.transmissibility;
     const int a = th.pore[0], b = th.pore[1];
     const double J = jump(th, grad_p, L);
     rhs[a] += c * J;
@@ -233,7 +233,7 @@ void FlowParams::declare(ConfigSchema& s) {
         "solver = amg: smoothed prolongation entries below this are dropped (an aggregate never loses its whole "
         "column)",
         0.0, 0.5);
-  s.add("flow", "constrictions", &constrictions, "also compute the constriction radius of every throat");
+  s.add("flow", "constrictions", &constrictions, "also keep every throat's triangle and fluid area, hydraulic radius and constriction radius (memory: 32 bytes per throat)");
   s.add("flow", "viscous_force", &viscous_force,
         "include the viscous throat drag in the fluid forces (eq. 6); false = pressure on the solid area only "
         "(an ablation: the forces then no longer sum to -grad p V)");
@@ -256,7 +256,7 @@ NetworkOptions FlowParams::network_options() const {
   o.min_throat_length = min_throat_length;
   o.min_fluid_area_fraction = min_fluid_area_fraction;
   o.orifice_weight = orifice_weight;
-  o.constrictions = constrictions;
+  o.details = constrictions;
   return o;
 }
 
@@ -298,7 +298,7 @@ std::vector<Vec3> fluid_forces(const PoreNetwork& net, const std::vector<double>
   for (const Throat& th : net.throats) {
     const double dp = p[th.pore[0]] - (p[th.pore[1]] + jump(th, grad_p, L));
     for (int k = 0; k < 3; ++k)
-      F[th.sphere[k]] += (dp * (th.solid_area[k] + v * th.drag_share[k] * th.fluid_area)) * th.normal;
+      F[th.sphere[k]] += (dp * (th.solid_area[k] + v * th.drag_area[k])) * th.normal;
   }
   return F;
 }
@@ -309,7 +309,7 @@ void flux_balance(const PoreNetwork& net, const std::vector<double>& p, const Ve
   absq.assign(net.pores.size(), 0.0);
   const Vec3 L = net.edges;
   for (const Throat& th : net.throats) {
-    const double q = th.conductance / th.length * (p[th.pore[0]] - (p[th.pore[1]] + jump(th, grad_p, L)));
+    const double q = th.transmissibility * (p[th.pore[0]] - (p[th.pore[1]] + jump(th, grad_p, L)));
     out[th.pore[0]] += q;
     out[th.pore[1]] -= q;
     absq[th.pore[0]] += std::abs(q);
@@ -321,7 +321,7 @@ Vec3 superficial_velocity(const PoreNetwork& net, const std::vector<double>& p, 
   const Vec3 L = net.edges;
   Vec3 s = Vec3::Zero();
   for (const Throat& th : net.throats) {
-    const double q = th.conductance / th.length * (p[th.pore[0]] - (p[th.pore[1]] + jump(th, grad_p, L)));
+    const double q = th.transmissibility * (p[th.pore[0]] - (p[th.pore[1]] + jump(th, grad_p, L)));
     const Vec3 cj = net.pores[th.pore[1]].centre + th.shift.cast<double>().cwiseProduct(L);
     s += q * (cj - net.pores[th.pore[0]].centre);
   }
@@ -346,12 +346,8 @@ FlowResult solve_flow(const std::vector<Vec3>& position, const std::vector<doubl
   for (const Vec3& f : r.fluid_force) r.total_force += f;
   r.timings.forces = now_seconds() - t0;
 
-  r.conductance_min = std::numeric_limits<double>::infinity();
-  r.conductance_max = 0;
-  for (const Throat& th : r.net.throats) {
-    r.conductance_min = std::min(r.conductance_min, th.conductance);
-    r.conductance_max = std::max(r.conductance_max, th.conductance);
-  }
+  r.conductance_min = r.net.conductance_min;
+  r.conductance_max = r.net.conductance_max;
   std::vector<double> out, absq;
   flux_balance(r.net, p, r.pressure_gradient, out, absq);
   r.max_flux_residual = 0;

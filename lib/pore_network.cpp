@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "constriction.h"
 #include "errors.h"
@@ -71,11 +72,11 @@ void pore_geometry(const PeriodicTriangulation& tri, std::vector<Pore>& pores) {
     }
     Pore& P = pores[t];
     P.centre = power_centre_of(x, w);
-    P.tet_volume = std::abs((x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]))) / 6.0;
+    const double tet_volume = std::abs((x[1] - x[0]).dot((x[2] - x[0]).cross(x[3] - x[0]))) / 6.0;
     double solid = 0;
     for (int k = 0; k < 4; ++k)
       solid += R[k] * R[k] * R[k] * solid_angle(x[k], x[(k + 1) % 4], x[(k + 2) % 4], x[(k + 3) % 4]) / 3.0;
-    P.void_volume = std::max(0.0, P.tet_volume - solid);
+    P.void_volume = std::max(0.0, tet_volume - solid);
   }
 }
 
@@ -113,13 +114,15 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
   const std::vector<std::pair<int, int>> owned = owned_facets(tri);
   const int nth = static_cast<int>(owned.size());
   net.throats.resize(nth);
+  if (opt.details) net.throat_details.resize(nth);
   const double cond_factor = kappa / (2.0 * viscosity);
   int guarded = 0, clamped = 0;
+  double gmin = std::numeric_limits<double>::infinity(), gmax = 0;
 
   for (int q = 0; q < nth; ++q)
     if (tri.tets[owned[q].first].neighbour_shift[owned[q].second].cwiseAbs().maxCoeff() > 127)
       throw RuntimeFailure("build_pore_network: a throat crosses more than 127 periods of the cell");
-#pragma omp parallel for schedule(static) reduction(+ : guarded, clamped)
+#pragma omp parallel for schedule(static) reduction(+ : guarded, clamped) reduction(min : gmin) reduction(max : gmax)
   for (int q = 0; q < nth; ++q) {
     const int t = owned[q].first, f = owned[q].second;
     const PeriodicTet& T = tri.tets[t];
@@ -138,7 +141,7 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
     const Vec3 xf = tri.vertex(T, f);
     Vec3 n = (v[1] - v[0]).cross(v[2] - v[0]);
     double n2 = n.norm();
-    th.area = 0.5 * n2;
+    const double area = 0.5 * n2;
     if (n2 > 0) n /= n2;
     if (n.dot(xf - v[0]) > 0) n = -n;  // outward of pore[0], i.e. into pore[1]
     th.normal = n;
@@ -152,7 +155,6 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
       len = lmin;
       ++guarded;
     }
-    th.length = len;
 
     // Solid and fluid areas.
     double solid = 0;
@@ -160,15 +162,14 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
       th.solid_area[k] = disk_triangle_area(v[k], v[(k + 1) % 3], v[(k + 2) % 3], R[k]);
       solid += th.solid_area[k];
     }
-    double af = th.area - solid;
-    const double afmin = opt.min_fluid_area_fraction * th.area;
+    double af = area - solid;
+    const double afmin = opt.min_fluid_area_fraction * area;
     if (!(af >= afmin)) {
       af = afmin;
       ++clamped;
-      double scale = solid > 0 ? (th.area - af) / solid : 0.0;
+      double scale = solid > 0 ? (area - af) / solid : 0.0;
       for (int k = 0; k < 3; ++k) th.solid_area[k] *= scale;
     }
-    th.fluid_area = af;
 
     // Hydraulic radius over the double cone.
     double surf[3] = {0, 0, 0};
@@ -183,29 +184,33 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
     }
     double stot = surf[0] + surf[1] + surf[2];
     double rh;
-    if (stot > 0 && cone_volume > 1e-9 * th.area * rmean) {
+    if (stot > 0 && cone_volume > 1e-9 * area * rmean) {
       double vvoid = std::max(cone_volume - solid_volume, 1e-3 * cone_volume);
       rh = vvoid / stot;
-      for (int k = 0; k < 3; ++k) th.drag_share[k] = surf[k] / stot;
+      for (int k = 0; k < 3; ++k) th.drag_area[k] = surf[k] / stot * af;
     } else {
       // Both pore centres on the facet plane (co-spherical vertices): duct of circular section.
       rh = 0.5 * std::sqrt(af / M_PI);
       double r2 = R[0] * R[0] + R[1] * R[1] + R[2] * R[2];
-      for (int k = 0; k < 3; ++k) th.drag_share[k] = R[k] * R[k] / r2;
+      for (int k = 0; k < 3; ++k) th.drag_area[k] = R[k] * R[k] / r2 * af;
     }
-    th.hydraulic_radius = rh;
-    th.conductance = cond_factor * af * rh * rh;
+    double g = cond_factor * af * rh * rh;
     if (opt.orifice_weight > 0) {
       // The throat's short, wide passage resists more than a duct of its hydraulic radius: a Sampson
       // orifice (a hole of radius a in a thin wall, flux a^3 dp / (3 mu)) in series with the
       // Poiseuille duct (flux A_f R_h^2 dp / (2 mu l)); their ratio is 3 pi R_h^2 / (2 l a).
       const double a = std::sqrt(af / M_PI);
-      th.conductance /= 1.0 + opt.orifice_weight * 3.0 * M_PI * rh * rh / (2.0 * len * a);
+      g /= 1.0 + opt.orifice_weight * 3.0 * M_PI * rh * rh / (2.0 * len * a);
     }
-    th.constriction_radius = opt.constrictions ? constriction_radius(v, R) : 0.0;
+    th.transmissibility = g / len;
+    gmin = std::min(gmin, g);
+    gmax = std::max(gmax, g);
+    if (opt.details) net.throat_details[q] = ThroatDetail{g, len, area, af, rh, constriction_radius(v, R)};
   }
   net.guarded_lengths = guarded;
   net.clamped_fluid_areas = clamped;
+  net.conductance_min = gmin;
+  net.conductance_max = gmax;
   net.geometry_seconds = now_seconds() - t0;
   return net;
 }

@@ -23,7 +23,12 @@
 //   plane (co-spherical vertices: double cone of zero volume) R_h = sqrt(A_f / pi) / 2, the value of a
 //   circular duct of the same fluid area, and the drag is shared in proportion to R_k^2;
 // - conductance g = kappa A_f R_h^2 / (2 mu) (m^4 / (Pa s)), flux q = g (p_i - p_j') / l (m^3/s);
-// - viscous drag share of sphere k = its solid surface R_k^2 (Omega_k^i + Omega_k^j) / total.
+// - viscous drag share of sphere k = its solid surface R_k^2 (Omega_k^i + Omega_k^j) / total; the throat
+//   keeps drag_area_k = share_k x A_f, the part of the fluid area whose drag sphere k takes.
+// A throat keeps what the solve and the forces need (104 bytes; a network holds about 12.8 throats
+// per sphere, so at 100,000 spheres the throats are the largest part of a flow job's peak memory).
+// The diagnostics (conductance and length apart, triangle area, fluid area, hydraulic radius, constriction radius) are kept beside
+// them only on request (NetworkOptions::details: the flow stage's export_network, the tests).
 #pragma once
 #include <array>
 #include <vector>
@@ -35,7 +40,6 @@ namespace suff {
 
 struct Pore {
   Vec3 centre;               // power centre (m)
-  double tet_volume = 0;     // m^3
   double void_volume = 0;    // tet volume minus the sphere sectors at its vertices (m^3), >= 0
   double pressure = 0;       // full pressure (periodic part + grad p . x) at this real pore (Pa)
 };
@@ -43,18 +47,23 @@ struct Pore {
 struct Throat {
   std::array<int, 2> pore;            // pore[1] is taken at its image translated by shift * L
   // whole periods (0 or 1 in magnitude except in cells a few spheres wide; build_pore_network
-  // refuses beyond 127), in 8 bits: a network holds about 12 throats per sphere
+  // refuses beyond 127), in 8 bits
   Eigen::Matrix<int8_t, 3, 1> shift{0, 0, 0};
   std::array<int, 3> sphere;          // the facet's spheres
   Vec3 normal{0, 0, 0};               // unit normal from pore[0] into pore[1]
+  std::array<double, 3> solid_area;   // m^2, sum = triangle area - fluid area
+  std::array<double, 3> drag_area;    // m^2: drag share x fluid area (the shares sum to 1)
+  double transmissibility = 0;        // g / l (m^3 / (Pa s)): the flux is q = (g / l) (p_i - p_j')
+};
+
+// What a throat's geometry gives besides the solve and the forces (NetworkOptions::details).
+struct ThroatDetail {
+  double conductance = 0;             // g (m^4 / (Pa s))
+  double length = 0;                  // l (m), after the guard
   double area = 0;                    // triangle area (m^2)
   double fluid_area = 0;              // m^2
-  std::array<double, 3> solid_area;   // m^2, sum = area - fluid_area
-  std::array<double, 3> drag_share;   // sum = 1
   double hydraulic_radius = 0;        // m
-  double length = 0;                  // m (after the guard)
-  double conductance = 0;             // m^4 / (Pa s)
-  double constriction_radius = 0;     // m (0 if not computed or closed)
+  double constriction_radius = 0;     // m (0 if closed)
 };
 
 struct NetworkOptions {
@@ -63,12 +72,13 @@ struct NetworkOptions {
   double min_throat_length = 1e-3;       // x mean facet radius
   double min_fluid_area_fraction = 0.01; // x triangle area
   double orifice_weight = 0;             // beta: Sampson orifice in series (0 = hydraulic radius alone)
-  bool constrictions = true;             // compute constriction radii
+  bool details = true;                   // keep every throat's ThroatDetail (with its constriction radius)
 };
 
 struct PoreNetwork {
   std::vector<Pore> pores;
   std::vector<Throat> throats;
+  std::vector<ThroatDetail> throat_details;  // one per throat when NetworkOptions::details, else empty
   int spheres = 0;
   int hidden_spheres = 0;
   std::vector<char> hidden;  // per sphere
@@ -79,6 +89,7 @@ struct PoreNetwork {
   int inserted_points = 0;   // real + image points in the triangulation
   int guarded_lengths = 0;   // throats whose length was raised to the floor
   int clamped_fluid_areas = 0;
+  double conductance_min = 0, conductance_max = 0;  // over the throats (m^4 / (Pa s))
   double triangulate_seconds = 0, geometry_seconds = 0;
   double insert_seconds = 0, classify_seconds = 0;  // parts of triangulate_seconds
 };

@@ -139,9 +139,11 @@ FlowResult run_flow(State& s, const FlowParams& p, const FlowStageParams& sp) {
     // Written as 1-D series (one value per pore or throat) until the state has tables.
     std::vector<double> pv, pp, tp0, tp1, ta, tg, tc, tl;
     for (const auto& q : r.net.pores) { pv.push_back(q.void_volume); pp.push_back(q.pressure); }
-    for (const auto& t : r.net.throats) {
-      tp0.push_back(t.pore[0]); tp1.push_back(t.pore[1]); ta.push_back(t.fluid_area);
-      tg.push_back(t.conductance); tc.push_back(t.constriction_radius); tl.push_back(t.length);
+    for (size_t k = 0; k < r.net.throats.size(); ++k) {
+      const Throat& t = r.net.throats[k];
+      const ThroatDetail& d = r.net.throat_details.at(k);  // kept: export_network turns the details on
+      tp0.push_back(t.pore[0]); tp1.push_back(t.pore[1]); ta.push_back(d.fluid_area);
+      tg.push_back(d.conductance); tc.push_back(d.constriction_radius); tl.push_back(d.length);
     }
     s.series["pore_void_volume"] = pv;
     s.series["pore_pressure"] = pp;

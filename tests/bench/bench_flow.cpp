@@ -82,7 +82,7 @@ void run(const std::string& label, const std::vector<Vec3>& x, const std::vector
   Vec3 expected = -best.pressure_gradient * L.prod();
   if (std::getenv("SUFF_COND")) {
     std::vector<double> c;
-    for (const Throat& th : best.net.throats) c.push_back(th.conductance / th.length);
+    for (const Throat& th : best.net.throats) c.push_back(th.transmissibility);
     std::sort(c.begin(), c.end());
     for (double f : {0.0, 0.001, 0.01, 0.1, 0.5, 0.9, 0.99, 0.999, 1.0})
       std::printf("  g/l quantile %.3f: %.3g\n", f, c[static_cast<size_t>(f * (c.size() - 1))]);

@@ -94,7 +94,7 @@ TEST(Constriction, NetworkRadiiMatchDirectComputationAndBounds) {
   PoreNetwork net = build_pore_network(x, r, L, NetworkOptions{}, 1.0, 1e-3);
   ASSERT_EQ(cr.size(), net.throats.size());
   for (size_t i = 0; i < cr.size(); ++i) {
-    ASSERT_EQ(cr[i], net.throats[i].constriction_radius);
+    ASSERT_EQ(cr[i], net.throat_details[i].constriction_radius);
     ASSERT_GE(cr[i], 0);
   }
   // A constriction circle lies in the void: smaller than the facet's circumradius.

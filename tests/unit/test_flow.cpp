@@ -322,6 +322,7 @@ TEST(Flow, OrificeInSeriesLowersEachThroatByItsRatio) {
   // the exact checks hold as they do without it, and the permeability falls.
   Packing p = dense(300, 11);
   FlowParams fp = params(1.0);
+  fp.constrictions = true;  // keeps each throat's fluid area and hydraulic radius (ThroatDetail)
   const FlowResult a = solve_flow(p.x, p.r, p.L, fp);
   fp.orifice_weight = 0.3;
   const FlowResult b = solve_flow(p.x, p.r, p.L, fp);
@@ -329,13 +330,16 @@ TEST(Flow, OrificeInSeriesLowersEachThroatByItsRatio) {
   for (size_t t = 0; t < a.net.throats.size(); ++t) {
     const Throat& ta = a.net.throats[t];
     const Throat& tb = b.net.throats[t];
-    ASSERT_EQ(ta.length, tb.length);
-    ASSERT_EQ(ta.fluid_area, tb.fluid_area);
-    ASSERT_EQ(ta.hydraulic_radius, tb.hydraulic_radius);
-    const double ar = std::sqrt(ta.fluid_area / M_PI), rh = ta.hydraulic_radius;
-    const double expect = ta.conductance / (1 + 0.3 * 3 * M_PI * rh * rh / (2 * ta.length * ar));
-    EXPECT_NEAR(tb.conductance, expect, 1e-12 * expect);
-    EXPECT_LT(tb.conductance, ta.conductance);
+    const ThroatDetail& da = a.net.throat_details.at(t);
+    const ThroatDetail& db = b.net.throat_details.at(t);
+    ASSERT_EQ(da.length, db.length);
+    ASSERT_EQ(da.fluid_area, db.fluid_area);
+    ASSERT_EQ(da.hydraulic_radius, db.hydraulic_radius);
+    const double ar = std::sqrt(da.fluid_area / M_PI), rh = da.hydraulic_radius;
+    const double expect = da.conductance / (1 + 0.3 * 3 * M_PI * rh * rh / (2 * da.length * ar));
+    EXPECT_NEAR(db.conductance, expect, 1e-12 * expect);
+    EXPECT_LT(db.conductance, da.conductance);
+    EXPECT_EQ(tb.transmissibility, db.conductance / db.length);
   }
   EXPECT_LT(b.permeability, 0.95 * a.permeability);
   expect_total_force(b, p.L);

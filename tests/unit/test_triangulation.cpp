@@ -266,27 +266,44 @@ TEST(Triangulation, RejectsBadInput) {
 
 TEST(PoreNetwork, GeometryIdentities) {
   Packing p = dense(500, 28);
-  PoreNetwork net = build_pore_network(p.x, p.r, p.L, NetworkOptions{}, 1.0, 1e-3);
+  const PeriodicTriangulation tri = triangulate_periodic(p.x, p.r, p.L, 1.0);
+  PoreNetwork net = build_pore_network(tri, NetworkOptions{}, 1.0, 1e-3);
   // Each tetrahedron has 4 facets, each throat is shared by 2: throats = 2 pores.
   EXPECT_EQ(net.throats.size(), 2 * net.pores.size());
+  ASSERT_EQ(net.throat_details.size(), net.throats.size());
   double vt = 0, vv = 0, vs = 0;
-  for (const Pore& q : net.pores) {
-    vt += q.tet_volume;
-    vv += q.void_volume;
-  }
+  for (const PeriodicTet& t : tri.tets) vt += std::abs(tet_volume(tri, t));
+  for (const Pore& q : net.pores) vv += q.void_volume;
   for (double r : p.r) vs += 4.0 / 3.0 * M_PI * r * r * r;
   EXPECT_NEAR(vt, p.L.prod(), 1e-10 * vt);
   // Sum of pore void volumes = cell volume - solid volume (up to overlaps of the relaxed packing).
   EXPECT_NEAR(vv, p.L.prod() - vs, 0.01 * (p.L.prod() - vs));
-  for (const Throat& th : net.throats) {
+  for (size_t k = 0; k < net.throats.size(); ++k) {
+    const Throat& th = net.throats[k];
+    const ThroatDetail& d = net.throat_details[k];
     double sa = th.solid_area[0] + th.solid_area[1] + th.solid_area[2];
-    ASSERT_NEAR(sa + th.fluid_area, th.area, 1e-12 * th.area);
-    ASSERT_GT(th.fluid_area, 0);
-    ASSERT_NEAR(th.drag_share[0] + th.drag_share[1] + th.drag_share[2], 1.0, 1e-12);
+    ASSERT_NEAR(sa + d.fluid_area, d.area, 1e-12 * d.area);
+    ASSERT_GT(d.fluid_area, 0);
+    // the drag shares sum to 1: the drag areas to the fluid area
+    ASSERT_NEAR(th.drag_area[0] + th.drag_area[1] + th.drag_area[2], d.fluid_area, 1e-12 * d.fluid_area);
     ASSERT_NEAR(th.normal.norm(), 1.0, 1e-12);
-    ASSERT_GT(th.length, 0);
-    ASSERT_GT(th.conductance, 0);
-    ASSERT_GE(th.constriction_radius, 0);
+    ASSERT_GT(d.length, 0);
+    ASSERT_GT(d.conductance, 0);
+    ASSERT_GE(d.conductance, net.conductance_min);
+    ASSERT_LE(d.conductance, net.conductance_max);
+    ASSERT_EQ(th.transmissibility, d.conductance / d.length);
+    ASSERT_GT(d.hydraulic_radius, 0);
+    ASSERT_GE(d.constriction_radius, 0);
+  }
+  // without the details the throats are the same and nothing else is kept
+  NetworkOptions lean;
+  lean.details = false;
+  PoreNetwork net2 = build_pore_network(tri, lean, 1.0, 1e-3);
+  EXPECT_TRUE(net2.throat_details.empty());
+  ASSERT_EQ(net2.throats.size(), net.throats.size());
+  for (size_t k = 0; k < net.throats.size(); ++k) {
+    ASSERT_EQ(net2.throats[k].transmissibility, net.throats[k].transmissibility);
+    ASSERT_EQ(net2.throats[k].drag_area, net.throats[k].drag_area);
   }
 }
 
