@@ -48,6 +48,7 @@ compress_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001
 relax_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001
 detach_cycles_SETTINGS ?= 100 300 1000 3000 10000 30000
 solver_SETTINGS ?= cholmod amg_1e-3 amg_1e-4 amg_1e-6 amg_1e-8 amg_1e-10 amg_1e-12 cg_1e-6 cg_1e-10
+amg_strength_SETTINGS ?= cholmod 0.08_1 0.2_1 0.3_1 0.5_1 0.3_0.25 0.3_0.5 0.5_0.5
 image_margin_SETTINGS ?= 0.05 0.1 0.25 0.5 1 2 4
 coupling_SETTINGS ?= 0 500 250 100 50 20 10
 transport_criterion_SETTINGS ?= dc path
@@ -59,6 +60,7 @@ compress_tol_SETTINGS ?= 0.01 0.001 0.0001
 relax_tol_SETTINGS ?= 0.01 0.001 0.0001
 detach_cycles_SETTINGS ?= 100 1000 10000
 solver_SETTINGS ?= cholmod amg_1e-4 amg_1e-8 amg_1e-12
+amg_strength_SETTINGS ?= cholmod 0.08_1 0.3_0.5
 image_margin_SETTINGS ?= 0.1 1 4
 coupling_SETTINGS ?= 0 250 50
 transport_criterion_SETTINGS ?= dc path
@@ -67,7 +69,8 @@ endif
 QS_INERTIAL ?= 0.0001
 TRI := --set triaxial.max_axial_strain=$(TRI_STRAIN)
 
-KNOBS := timestep damping inertial compress_tol relax_tol detach_cycles solver image_margin coupling transport_criterion
+KNOBS := timestep damping inertial compress_tol relax_tol detach_cycles solver amg_strength image_margin coupling \
+  transport_criterion
 
 timestep_TOOL := triaxial
 timestep_IN := $(B)/compress.h5
@@ -91,6 +94,13 @@ solver_TOOL := flow
 solver_IN := $(B)/compress.h5
 solver_ARGS = --set flow.gradient=$(FLOW_GRADIENT) --set flow.solver=$(word 1,$(subst _, ,$(1))) \
   $(if $(word 2,$(subst _, ,$(1))),--set flow.cg_tolerance=$(word 2,$(subst _, ,$(1))))
+# amg_strength: the multigrid's strength threshold and its decay per level (setting theta_decay), at
+# the default tolerance; cholmod is the reference
+amg_strength_TOOL := flow
+amg_strength_IN := $(B)/compress.h5
+amg_strength_ARGS = --set flow.gradient=$(FLOW_GRADIENT) $(if $(filter cholmod,$(1)),--set flow.solver=cholmod,\
+  --set flow.solver=amg --set flow.amg_strength=$(word 1,$(subst _, ,$(1))) \
+  --set flow.amg_strength_decay=$(word 2,$(subst _, ,$(1))))
 image_margin_TOOL := flow
 image_margin_IN := $(B)/compress.h5
 image_margin_ARGS = --set flow.gradient=$(FLOW_GRADIENT) --set flow.image_margin=$(1)
@@ -138,6 +148,11 @@ solver_META := --set analyse.metric=fluid_force --set analyse.reference=first \
   --set "analyse.reference_name=the direct solve (CHOLMOD)" --set analyse.tolerance=1e-4 \
   --set "analyse.error_unit=relative L2 error of the fluid forces" --set analyse.default_setting=amg_1e-10 \
   --set "analyse.note=Settings are solver_tolerance. secondary_error is the relative permeability error. The default was amg at 1e-12; it is now 1e-10: fluid forces within 4e-9 of the direct solve and the worst pore's flux imbalance at 1e-4 (bench_flow, 20,000 spheres: 33 AMG-CG iterations against 42, the solve 20 % shorter). 1e-8 saves 10 more iterations but leaves a pore's flux imbalance at 0.7 %, and 1e-6 is within the force tolerance but 40 times closer to it; the whole-process times of this chart differ by less than their noise at 2,000 particles (the solve is a small part of it). CHOLMOD is slower already at 2,000 particles and grows superlinearly."
+amg_strength_META := --set analyse.metric=fluid_force --set analyse.reference=first \
+  --set "analyse.knob=multigrid strength threshold" --set "analyse.parameter=flow.amg_strength, flow.amg_strength_decay" \
+  --set "analyse.reference_name=the direct solve (CHOLMOD)" --set analyse.tolerance=1e-4 \
+  --set "analyse.error_unit=relative L2 error of the fluid forces" --set analyse.default_setting=0.3_0.5 \
+  --set "analyse.note=Settings are theta_decay: pores i, j are strongly coupled on level l when |a_ij| >= theta decay^l sqrt(a_ii a_jj) (lib/amg.h). Every setting solves to the same relative residual (flow.cg_tolerance), so the errors are all far within the tolerance and the knob is one of cost only. At this chart's 2,000 particles the multigrid is a small part of a whole flow job and the costs differ by about their noise; the default 0.3_0.5 (session 13; 0.08_1 before) was chosen from bench_flow at 5,000 and 100,000 spheres, where it takes the CG from 31 to 18 and from 38 to 21 iterations (README, Performance)."
 image_margin_META := --set analyse.metric=fluid_force --set analyse.reference=last \
   --set "analyse.knob=periodic image margin" --set analyse.parameter=flow.image_margin \
   --set "analyse.reference_name=the widest margin swept" --set analyse.tolerance=1e-6 \

@@ -5,7 +5,7 @@ source "$(dirname "$0")/lib.sh"
 OUT=$WORK/fid
 make --no-print-directory -j2 -f pipelines/fidelity.mk QUICK=1 OUT=$OUT >"$WORK/make.log" 2>&1 \
   || { tail -30 "$WORK/make.log"; fail "make fidelity-quick failed"; }
-KNOBS="timestep damping inertial compress_tol relax_tol detach_cycles solver image_margin coupling transport_criterion"
+KNOBS="timestep damping inertial compress_tol relax_tol detach_cycles solver amg_strength image_margin coupling transport_criterion"
 for k in $KNOBS rev dt_map rate_map solver_map; do
   for f in $OUT/$k.csv $OUT/${k}_summary.csv $OUT/$k.png; do [ -s "$f" ] || fail "no $f"; done
   [ "$(head -c 8 $OUT/$k.png | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || fail "$k.png is not a PNG"
@@ -104,6 +104,16 @@ err = math.sqrt(num / den)
 sol = {r["setting"]: r for r in rows("solver")}
 check(abs(err - float(sol["amg_1e-4"]["error"])) <= 1e-6 * err, f"amg_1e-4: {err} vs {sol['amg_1e-4']['error']}")
 check(float(sol["amg_1e-12"]["error"]) < float(sol["amg_1e-4"]["error"]), "a tighter tolerance is not closer")
+# the multigrid threshold: every setting at the default tolerance, each error recomputed from its forces
+ref_a = forces(f"{out}/amg_strength/scholmod.h5")
+for r in rows("amg_strength"):
+    if r["setting"] == "cholmod":
+        continue
+    f = forces(f"{out}/amg_strength/s{r['setting']}.h5")
+    e = math.sqrt(sum(sum((a - b) ** 2 for a, b in zip(f[i], ref_a[i])) for i in ref_a) /
+                  sum(sum(b * b for b in ref_a[i]) for i in ref_a))
+    check(r["status"] == "ok" and abs(e - float(r["error"])) <= 1e-6 * e + 1e-15, f"amg_strength {r['setting']}: {e} vs {r['error']}")
+    check(e < 1e-6, f"amg_strength {r['setting']}: error {e} at the default tolerance")
 print("fidelity CSVs: ok")
 PY
 
