@@ -44,8 +44,8 @@ ifeq ($(QUICK),)
 timestep_SETTINGS ?= 0.05 0.1 0.2 0.3 0.5 0.7 0.9 1.2 1.6 2.4
 damping_SETTINGS ?= 0 0.05 0.1 0.2 0.4 0.7
 inertial_SETTINGS ?= 0.01 0.003 0.001 0.0003 0.0001
-compress_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001
-relax_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001
+compress_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001 0.00001
+relax_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001 0.00001
 detach_cycles_SETTINGS ?= 100 300 1000 3000 10000 30000
 solver_SETTINGS ?= cholmod amg_1e-3 amg_1e-4 amg_1e-6 amg_1e-8 amg_1e-10 amg_1e-12 cg_1e-6 cg_1e-10
 amg_strength_SETTINGS ?= cholmod 0.08_1 0.2_1 0.3_1 0.5_1 0.3_0.25 0.3_0.5 0.5_0.5
@@ -56,8 +56,8 @@ else
 timestep_SETTINGS ?= 0.1 0.5 0.9 2.4
 damping_SETTINGS ?= 0 0.2 0.7
 inertial_SETTINGS ?= 0.01 0.001 0.0001
-compress_tol_SETTINGS ?= 0.01 0.001 0.0001
-relax_tol_SETTINGS ?= 0.01 0.001 0.0001
+compress_tol_SETTINGS ?= 0.01 0.001 0.00001
+relax_tol_SETTINGS ?= 0.01 0.001 0.00001
 detach_cycles_SETTINGS ?= 100 1000 10000
 solver_SETTINGS ?= cholmod amg_1e-4 amg_1e-8 amg_1e-12
 amg_strength_SETTINGS ?= cholmod 0.08_1 0.3_0.5
@@ -131,18 +131,18 @@ inertial_META := --set analyse.metric=triaxial --set analyse.reference=last \
 compress_tol_META := --set analyse.metric=porosity --set analyse.reference=last \
   --set "analyse.knob=equilibrium threshold (compress)" --set analyse.parameter=servo.unbalanced_tolerance \
   --set "analyse.reference_name=the smallest threshold swept" --set analyse.tolerance=0.002 \
-  --set "analyse.error_unit=porosity (-)" --set analyse.default_setting=0.001 \
-  --set "analyse.note=The unbalanced-force ratio at which compress calls the sample in equilibrium (the paper: 1e-3). The error is in the porosity at 100 kPa; secondary_error is the change in the rattler share of the fines' mass: 4 % of the fines' mass between 1e-3 and 1e-4 on the dense base sample of sessions 4-7, 0.25 % on session 8's loose one, against the rattler target's 5 %. The default stays at the paper's 1e-3 because the calibration (strength, rattlers) was made with it; a tighter threshold costs little (the chart) and is the choice for a new calibration."
+  --set "analyse.error_unit=porosity (-)" --set analyse.default_setting=0.00001 \
+  --set "analyse.note=The unbalanced-force ratio at which compress calls the sample in equilibrium (the paper: 1e-3; the experiments: 1e-5 since session 14, the key being the one relax uses). The error is in the porosity at 100 kPa; secondary_error is the change in the rattler share of the fines' mass: 4 % of the fines' mass between 1e-3 and 1e-4 on the dense base sample of sessions 4-7, 0.25 % on session 8's loose one, against the rattler target's 5 %. A tighter threshold costs little (the chart); from 1e-3 to 1e-5 the compressed sample's contacts and rattlers barely move (data/paper/calibration.md, session 14)."
 relax_tol_META := --set analyse.metric=porosity --set analyse.reference=last \
   --set "analyse.knob=equilibrium threshold (relax)" --set analyse.parameter=servo.unbalanced_tolerance \
   --set "analyse.reference_name=the smallest threshold swept" --set analyse.tolerance=0.0005 \
-  --set "analyse.error_unit=porosity (-)" --set analyse.default_setting=0.001 \
-  --set "analyse.note=The same threshold in relax, after the removal of the eroded particles: its error in porosity is the error in the volumetric strain of one extraction. The base is the base sample after a second extraction at i = 5 with every detached particle let through (transport.percentile = 1), so that active fines have left as well as rattlers. Even there every threshold is far within the tolerance (porosity errors of 9e-6 at 3e-2, 3e-6 at 1e-2 and 5e-7 at 1e-3 against 1e-4, on 2,000 particles in session 5), and the cost difference is a fraction of a second per extraction; secondary_error, the change in the rattler share, was 1.4 % of the fines' mass at 3e-2 and below 0.1 % from 1e-2 on (session 5), and is 0.63 % from 3e-2 to 1e-3 and 0 from 3e-4 on session 8's base. 1e-3 stays, the paper's value; 1e-2 would do for the porosity."
+  --set "analyse.error_unit=porosity (-)" --set analyse.default_setting=0.00001 \
+  --set "analyse.note=The same threshold in relax, after the removal of the eroded particles: its error in porosity is the error in the volumetric strain of one extraction. The base is the base sample after a second extraction at i = 5 with every detached particle let through (transport.percentile = 1), so that active fines have left as well as rattlers. Even there every threshold is far within the tolerance (porosity errors of 9e-6 at 3e-2, 3e-6 at 1e-2 and 5e-7 at 1e-3 against 1e-4, on 2,000 particles in session 5), and the cost difference is a fraction of a second per extraction; secondary_error, the change in the rattler share, was 1.4 % of the fines' mass at 3e-2 and below 0.1 % from 1e-2 on (session 5), and is 0.63 % from 3e-2 to 1e-3 and 0 from 3e-4 on session 8's base. The experiments relax to 1e-5 since session 14: on their extraction the threshold decides when the fragile skeleton collapses (at 1e-3 at i = 3-5 or not at all, at 1e-5 at i = 1.6-2 on the same samples, data/paper/calibration.md), which one relax of this chart's base cannot show."
 detach_cycles_META := --set analyse.metric=detached --set analyse.reference=last \
   --set "analyse.knob=detach cycles" --set analyse.parameter=detach.cycles \
   --set "analyse.reference_name=the most cycles swept" --set analyse.tolerance=0.02 \
   --set "analyse.error_unit=M_d/M0" --set analyse.default_setting=1000 \
-  --set "analyse.note=The paper's Fig. 3 question: M_d grows with the cycles because the frozen fluid forces keep acting on moving particles; the most cycles is a reference only in name. secondary_error is the drift velocity of the packing (m/s). On the dense base of sessions 4-7 M_d/M0 was flat within 0.01 from 100 to 30,000 cycles. On session 8's loose base at 600 times the grain size the packing moves ten times faster under the frozen forces (drift 0.94 m/s at 1,000 cycles against 0.08) and M_d/M0 settles only from 3,000 cycles: up to 1,000 it is 0.04-0.05 off, mostly active fines still moving at the check (the report's Fig. 3 table: 66 active detached at 1,000 cycles, 39 at 3,000 and 10,000). Where it settles moves between runs: 3,000 cycles were 0.003 off in session 8's run and 0.028 in session 14's (the same base, fluid forces within 4e-8 of each other), so 10,000 is the cheapest setting that meets the tolerance in both. The default stays at the paper's 1000, outside the tolerance here, because the paper's procedure fixes it, the eroded mass (transport) is decided on the detached particles finer than Dc35, and the drift grows linearly with the cycles (the paper's Fig. 3 argument for a small count)."
+  --set "analyse.note=The paper's Fig. 3 question: M_d grows with the cycles because the frozen fluid forces keep acting on moving particles; the most cycles is a reference only in name. drift_velocity is the packing's drift at the check (m/s); it grows with the scale of the grains. On session 14's default (diameters x 200: drift 0.31 m/s at 1,000 cycles) every count from 100 up is within the tolerance (1,000: 0.012). On session 8's (x 600) the packing moved ten times faster under the frozen forces than on the dense base of sessions 4-7 (drift 0.94 m/s at 1,000 cycles), 1,000 was 0.045 off and M_d/M0 settled only between 3,000 and 10,000 cycles (3,000: 0.003 off in one run, 0.028 in another). The default stays at the paper's 1000: the paper's procedure fixes it, the eroded mass (transport) is decided on the detached particles finer than Dc35, and the drift grows linearly with the cycles (the paper's Fig. 3 argument for a small count)."
 solver_META := --set analyse.metric=fluid_force --set analyse.reference=first \
   --set "analyse.knob=flow solver and tolerance" --set "analyse.parameter=flow.solver, flow.cg_tolerance" \
   --set "analyse.reference_name=the direct solve (CHOLMOD)" --set analyse.tolerance=1e-4 \
