@@ -233,7 +233,9 @@ void FlowParams::declare(ConfigSchema& s) {
         "solver = amg: smoothed prolongation entries below this are dropped (an aggregate never loses its whole "
         "column)",
         0.0, 0.5);
-  s.add("flow", "constrictions", &constrictions, "also keep every throat's triangle and fluid area, hydraulic radius and constriction radius (memory: 32 bytes per throat)");
+  s.add("flow", "constrictions", &constrictions,
+        "also keep every throat's triangle and fluid area, hydraulic radius and constriction radius (memory: 48 "
+        "bytes per throat)");
   s.add("flow", "viscous_force", &viscous_force,
         "include the viscous throat drag in the fluid forces (eq. 6); false = pressure on the solid area only "
         "(an ablation: the forces then no longer sum to -grad p V)");

@@ -22,9 +22,9 @@
 //  - "cg": Eigen CG with a diagonal preconditioner (slow: conductances span ~6 decades).
 //
 // Force on sphere k from each throat (facet) it belongs to, with dp = p_i - p_j' and n the unit
-// normal from pore i into pore j:  dp * (solid_area_k + drag_area_k) * n (drag_area_k = drag_share_k x fluid area), i.e.
-// pressure part -p_i * A_k * n_into_i - p_j' * A_k * n_into_j plus the throat drag dp * A_f * n shared
-// by solid surface. Summed over images onto the real sphere; hidden spheres get zero; no torque.
+// normal from pore i into pore j:  dp * (solid_area_k + drag_area_k) * n (drag_area_k = drag_share_k
+// x fluid area), i.e. pressure part -p_i * A_k * n_into_i - p_j' * A_k * n_into_j plus the throat
+// drag dp * A_f * n shared by solid surface. Summed over images onto the real sphere; hidden spheres get zero; no torque.
 //
 // Permeability: superficial velocity u = (1/V) sum_throats q_ij (c_j' - c_i) (equal, for a conserved
 // flux, to the total flux through a cross-section divided by its area), k = -mu u . grad_p / |grad_p|^2.
@@ -55,7 +55,8 @@ struct FlowParams {                        // section "flow"
   std::string solver = "amg";              // amg | boomeramg | cholmod | cg (see below)
   double cg_tolerance = 1e-10;             // relative residual for solver = amg | cg (make fidelity: solver)
   AmgOptions amg;  // flow.amg_strength, amg_strength_decay, amg_coarse_size, amg_prune, max_iterations
-  bool constrictions = false;              // also keep every throat's ThroatDetail: areas, R_h, constriction radius (the flow stage turns it on with export_network)
+  bool constrictions = false;              // also keep every throat's ThroatDetail: areas, R_h,
+                                           // constriction radius (export_network turns it on)
   bool viscous_force = true;               // the viscous throat drag of eq. 6 (false: pressure on the solid area only)
   void declare(ConfigSchema& schema);
 

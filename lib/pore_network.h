@@ -27,8 +27,9 @@
 //   keeps drag_area_k = share_k x A_f, the part of the fluid area whose drag sphere k takes.
 // A throat keeps what the solve and the forces need (104 bytes; a network holds about 12.8 throats
 // per sphere, so at 100,000 spheres the throats are the largest part of a flow job's peak memory).
-// The diagnostics (conductance and length apart, triangle area, fluid area, hydraulic radius, constriction radius) are kept beside
-// them only on request (NetworkOptions::details: the flow stage's export_network, the tests).
+// The diagnostics (conductance and length apart, triangle area, fluid area, hydraulic radius,
+// constriction radius) are kept beside them only on request (NetworkOptions::details: the flow
+// stage's export_network, the tests).
 #pragma once
 #include <array>
 #include <vector>

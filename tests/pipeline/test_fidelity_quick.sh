@@ -97,10 +97,12 @@ def dump(path, ds):
 def forces(path):
     f, ids = dump(path, "/particles/soil/fluid_force"), dump(path, "/particles/soil/id")
     return {int(i): f[3 * k:3 * k + 3] for k, i in enumerate(ids)}
-ref, amg = forces(f"{out}/solver/scholmod.h5"), forces(f"{out}/solver/samg_1e-4.h5")
-num = sum(sum((a - b) ** 2 for a, b in zip(amg[i], ref[i])) for i in ref)
-den = sum(sum(b * b for b in ref[i]) for i in ref)
-err = math.sqrt(num / den)
+def force_error(path, ref):
+    """||F - F_ref|| / ||F_ref|| over every particle, matched by id"""
+    f = forces(path)
+    num = sum(sum((a - b) ** 2 for a, b in zip(f[i], ref[i])) for i in ref)
+    return math.sqrt(num / sum(sum(b * b for b in ref[i]) for i in ref))
+err = force_error(f"{out}/solver/samg_1e-4.h5", forces(f"{out}/solver/scholmod.h5"))
 sol = {r["setting"]: r for r in rows("solver")}
 check(abs(err - float(sol["amg_1e-4"]["error"])) <= 1e-6 * err, f"amg_1e-4: {err} vs {sol['amg_1e-4']['error']}")
 check(float(sol["amg_1e-12"]["error"]) < float(sol["amg_1e-4"]["error"]), "a tighter tolerance is not closer")
@@ -109,9 +111,7 @@ ref_a = forces(f"{out}/amg_strength/scholmod.h5")
 for r in rows("amg_strength"):
     if r["setting"] == "cholmod":
         continue
-    f = forces(f"{out}/amg_strength/s{r['setting']}.h5")
-    e = math.sqrt(sum(sum((a - b) ** 2 for a, b in zip(f[i], ref_a[i])) for i in ref_a) /
-                  sum(sum(b * b for b in ref_a[i]) for i in ref_a))
+    e = force_error(f"{out}/amg_strength/s{r['setting']}.h5", ref_a)
     check(r["status"] == "ok" and abs(e - float(r["error"])) <= 1e-6 * e + 1e-15, f"amg_strength {r['setting']}: {e} vs {r['error']}")
     check(e < 1e-6, f"amg_strength {r['setting']}: error {e} at the default tolerance")
 print("fidelity CSVs: ok")

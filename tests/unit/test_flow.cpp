@@ -339,6 +339,7 @@ TEST(Flow, OrificeInSeriesLowersEachThroatByItsRatio) {
     const double expect = da.conductance / (1 + 0.3 * 3 * M_PI * rh * rh / (2 * da.length * ar));
     EXPECT_NEAR(db.conductance, expect, 1e-12 * expect);
     EXPECT_LT(db.conductance, da.conductance);
+    EXPECT_EQ(ta.transmissibility, da.conductance / da.length);
     EXPECT_EQ(tb.transmissibility, db.conductance / db.length);
   }
   EXPECT_LT(b.permeability, 0.95 * a.permeability);
