@@ -2,6 +2,7 @@
 
 #include <limits>
 
+#include "dem_engine.h"
 #include "errors.h"
 #include "stage_compress.h"
 
@@ -14,9 +15,24 @@ void RelaxParams::declare(ConfigSchema& s) {
   s.add("relax", "check_every", &check_every, "", "cycles between equilibrium checks", 1, 1000000);
   s.add("relax", "remove_drift", &remove_drift,
         "subtract the packing's mass-weighted mean velocity (the drift left by detach) before relaxing");
+  s.add("relax", "timestep_safety", &timestep_safety, "1",
+        "DEM time-step factor of relax alone (as dem.timestep_safety; 0 = dem.timestep_safety); relax is a "
+        "search for equilibrium, the experiments' dominant cost, charted by make fidelity (relax_timestep)",
+        0.0, 10.0);
 }
 
-void RelaxParams::validate() const { validate_declared(*this); }
+void RelaxParams::validate() const {
+  validate_declared(*this);
+  if (timestep_safety != 0 && timestep_safety < 1e-4)
+    throw ConfigError("relax.timestep_safety = " + dem_detail::fmt(timestep_safety) +
+                      " is outside 0 (use dem.timestep_safety) or [0.0001, 10]");
+}
+
+DemParams relax_dem_params(const DemParams& dem, const RelaxParams& p) {
+  DemParams d = dem;
+  if (p.timestep_safety > 0) d.timestep_safety = p.timestep_safety;
+  return d;
+}
 
 double remove_mean_velocity(Particles& p) {
   Vec3 q = Vec3::Zero();
@@ -43,10 +59,11 @@ double lineage_pressure(const State& s, double pressure, const char* stage) {
 int64_t run_relax(State& s, const DemParams& dem, const ServoParams& servo, const RelaxParams& p, int threads) {
   p.validate();
   const double p0 = lineage_pressure(s, p.pressure, "relax");
-  require_sample(s, dem, "relax");
+  const DemParams law = relax_dem_params(dem, p);
+  require_sample(s, law, "relax");
   s.particles.clear_extraction_fields();
   s.scalars["relax_removed_drift_velocity"] = p.remove_drift ? remove_mean_velocity(s.particles) : 0.0;
-  DemEngine e(s, dem, servo, threads);
+  DemEngine e(s, law, servo, threads);
   e.set_isotropic_stress_goal(p0);
   int64_t cycles = equilibrate_or_fail(e, p.max_cycles, p.check_every, "relax");
   e.sync_to_state();

@@ -19,12 +19,17 @@ struct RelaxParams {                  // section "relax"
   int64_t max_cycles = 2000000;       // cycle limit; not reaching equilibrium is an error (exit 1)
   int64_t check_every = 200;          // cycles between equilibrium checks
   bool remove_drift = true;           // subtract the mass-weighted mean velocity before relaxing
+  double timestep_safety = 0;         // the DEM time-step factor in relax; 0 = dem.timestep_safety
   void declare(ConfigSchema& s);
   void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };
 
 // Subtract the mass-weighted mean velocity from every particle; returns its magnitude (m/s).
 double remove_mean_velocity(Particles& p);
+
+// The contact law and integration of relax: `dem` with relax.timestep_safety in place of
+// dem.timestep_safety when it is set (> 0).
+DemParams relax_dem_params(const DemParams& dem, const RelaxParams& p);
 
 // Returns the cycles used (also stored as the scalar relax_cycles).
 int64_t run_relax(State& s, const DemParams& dem, const ServoParams& servo, const RelaxParams& p, int threads);

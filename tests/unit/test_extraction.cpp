@@ -321,6 +321,26 @@ TEST(Extraction, RelaxRemovesTheDriftOfThePacking) {
   EXPECT_EQ(t.scalars.at("relax_removed_drift_velocity"), 0.0);
 }
 
+TEST(Extraction, RelaxHasItsOwnTimeStepFactor) {
+  // relax.timestep_safety replaces dem.timestep_safety in relax alone; 0 keeps dem's.
+  RelaxParams rp;
+  DemParams dem = sample_dem();
+  EXPECT_EQ(relax_dem_params(dem, rp).timestep_safety, dem.timestep_safety);
+  rp.timestep_safety = 2 * dem.timestep_safety;
+  EXPECT_EQ(relax_dem_params(dem, rp).timestep_safety, 2 * dem.timestep_safety);
+  EXPECT_EQ(relax_dem_params(dem, rp).local_damping, dem.local_damping);
+  State a = compressed_sample();
+  State b = a;
+  RelaxParams inherit;
+  run_relax(a, dem, ServoParams(), inherit, 1);
+  run_relax(b, dem, ServoParams(), rp, 1);
+  EXPECT_NEAR(b.time_step / a.time_step, 2.0, 1e-12);
+  EXPECT_LT(b.unbalanced_force, 1e-3);
+  rp.timestep_safety = 1e-6;  // neither 0 nor a usable factor
+  State c = compressed_sample();
+  EXPECT_THROW(run_relax(c, dem, ServoParams(), rp, 1), ConfigError);
+}
+
 TEST(Extraction, RelaxFailsClearlyWithoutEnoughCycles) {
   State s = compressed_sample();
   // Disturb the sample: remove a quarter of the particles, then allow only 10 cycles.
