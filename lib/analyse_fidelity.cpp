@@ -242,11 +242,14 @@ void fidelity_chart(const AnalyseJob& j, const std::vector<Row>& rows) {
   if (!(top > 0)) top = 1, bottom = 0.1;
   top = std::max(top, j.p.tolerance);  // failed settings are drawn above both the errors and the tolerance
   std::ostringstream ok, failed, tol;
+  double fail_y = top * 3;  // each failed setting one step higher, so that failures of equal cost stay apart
   for (const auto& r : rows) {
     if (r.status == "ok" && r.error > 0)
       ok << cell(r.rec.seconds) << "," << cell(r.error) << "," << csv_safe(r.rec.setting) << "\n";
-    else if (r.status != "ok")
-      failed << cell(r.rec.seconds) << "," << cell(top * 3) << "," << csv_safe(r.rec.setting + " " + r.status) << "\n";
+    else if (r.status != "ok") {
+      failed << cell(r.rec.seconds) << "," << cell(fail_y) << "," << csv_safe(r.rec.setting + " " + r.status) << "\n";
+      fail_y *= 2;
+    }
   }
   double tmin = std::numeric_limits<double>::infinity(), tmax = 0;
   for (const auto& r : rows) tmin = std::min(tmin, r.rec.seconds), tmax = std::max(tmax, r.rec.seconds);

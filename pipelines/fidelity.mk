@@ -46,6 +46,8 @@ damping_SETTINGS ?= 0 0.05 0.1 0.2 0.4 0.7
 inertial_SETTINGS ?= 0.01 0.003 0.001 0.0003 0.0001
 compress_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001 0.00001
 relax_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001 0.00001
+relax_timestep_SETTINGS ?= 0.25 0.5 0.7 1.0 1.4 2.0
+relax_damping_SETTINGS ?= 0.05 0.1 0.2 0.3 0.5 0.7
 detach_cycles_SETTINGS ?= 100 300 1000 3000 10000 30000
 solver_SETTINGS ?= cholmod amg_1e-3 amg_1e-4 amg_1e-6 amg_1e-8 amg_1e-10 amg_1e-12 cg_1e-6 cg_1e-10
 amg_strength_SETTINGS ?= cholmod 0.08_1 0.2_1 0.3_1 0.5_1 0.3_0.25 0.3_0.5 0.5_0.5
@@ -58,6 +60,8 @@ damping_SETTINGS ?= 0 0.2 0.7
 inertial_SETTINGS ?= 0.01 0.001 0.0001
 compress_tol_SETTINGS ?= 0.01 0.001 0.00001
 relax_tol_SETTINGS ?= 0.01 0.001 0.00001
+relax_timestep_SETTINGS ?= 0.5 1.0 2.0
+relax_damping_SETTINGS ?= 0.05 0.2 0.7
 detach_cycles_SETTINGS ?= 100 1000 10000
 solver_SETTINGS ?= cholmod amg_1e-4 amg_1e-8 amg_1e-12
 amg_strength_SETTINGS ?= cholmod 0.08_1 0.3_0.5
@@ -69,7 +73,7 @@ endif
 QS_INERTIAL ?= 0.0001
 TRI := --set triaxial.max_axial_strain=$(TRI_STRAIN)
 
-KNOBS := timestep damping inertial compress_tol relax_tol detach_cycles solver amg_strength image_margin coupling \
+KNOBS := timestep damping inertial compress_tol relax_tol relax_timestep relax_damping detach_cycles solver amg_strength image_margin coupling \
   transport_criterion
 
 timestep_TOOL := triaxial
@@ -87,6 +91,16 @@ compress_tol_ARGS = --set servo.unbalanced_tolerance=$(1)
 relax_tol_TOOL := relax
 relax_tol_IN := $(B)/transport_loaded.h5
 relax_tol_ARGS = --set servo.unbalanced_tolerance=$(1)
+# relax's own time-step factor and the damping during relax, on the relax threshold's base; a cycle
+# cap well above what the converging settings need (31,000-132,000 cycles at 2,000 particles) ends
+# the ones that do not converge sooner than relax.max_cycles would
+RELAX_CAP ?= 400000
+relax_timestep_TOOL := relax
+relax_timestep_IN := $(B)/transport_loaded.h5
+relax_timestep_ARGS = --set relax.max_cycles=$(RELAX_CAP) --set relax.timestep_safety=$(1)
+relax_damping_TOOL := relax
+relax_damping_IN := $(B)/transport_loaded.h5
+relax_damping_ARGS = --set relax.max_cycles=$(RELAX_CAP) --set dem.local_damping=$(1)
 detach_cycles_TOOL := detach
 detach_cycles_IN := $(B)/flow.h5
 detach_cycles_ARGS = --set detach.cycles=$(1)
@@ -138,6 +152,16 @@ relax_tol_META := --set analyse.metric=porosity --set analyse.reference=last \
   --set "analyse.reference_name=the smallest threshold swept" --set analyse.tolerance=0.0005 \
   --set "analyse.error_unit=porosity (-)" --set analyse.default_setting=0.00001 \
   --set "analyse.note=The same threshold in relax, after the removal of the eroded particles: its error in porosity is the error in the volumetric strain of one extraction. The base is the base sample after a second extraction at i = 5 with every detached particle let through (transport.percentile = 1), so that active fines have left as well as rattlers. Even there every threshold is far within the tolerance (porosity errors of 9e-6 at 3e-2, 3e-6 at 1e-2 and 5e-7 at 1e-3 against 1e-4, on 2,000 particles in session 5), and the cost difference is a fraction of a second per extraction; secondary_error, the change in the rattler share, was 1.4 % of the fines' mass at 3e-2 and below 0.1 % from 1e-2 on (session 5), and is 0.63 % from 3e-2 to 1e-3 and 0 from 3e-4 on session 8's base. The experiments relax to 1e-5 since session 14: on their extraction the threshold decides when the fragile skeleton collapses (at 1e-3 at i = 3-5 or not at all, at 1e-5 at i = 1.6-2 on the same samples, data/paper/calibration.md), which one relax of this chart's base cannot show."
+relax_timestep_META := --set analyse.metric=porosity --set analyse.reference=first \
+  --set "analyse.knob=DEM time step in relax" --set analyse.parameter=relax.timestep_safety \
+  --set "analyse.reference_name=the smallest factor swept" --set analyse.tolerance=0.02 \
+  --set "analyse.error_unit=porosity (-)" --set analyse.default_setting=1.0 \
+  --set "analyse.note=relax.timestep_safety replaces dem.timestep_safety in relax alone (the code default 0 keeps it; the experiments set 1.0). The base is the relax threshold's (active fines gone and n = 0.61 before relax) and its skeleton collapses in relax. The porosity it ends at is chaotic: the factors 0.25 and 0.5 are equally valid and end 0.011 apart. So the tolerance is the seed-to-seed scatter of the experiments' compaction (sd of the volumetric strain at i = 5: 4.3 % or about 0.02 of porosity) and not the round-off of one equilibrium. secondary_error is the change in the rattler share of the fines' mass: it moves with the collapse (0.49 to 0.58 on this base from 0.25 to 1.0; 0.33 to 0.35 with no trend in the factor on the paper run's collapsing extraction). The relax threshold of 1e-5 is what limits the factor: from 1.4 on relax no longer reaches it (the unbalanced force stays near 2e-3: no-convergence) where the triaxial time-step chart allows 1.2. The equilibrium search is the experiments' dominant cost (86 % of the summed tool times of a 10000-particle paper run in session 14). So they relax at 1.0: half the cycles of 0.5 and a factor 1.4 below the failure. On a collapsing extraction of that run (seed 2 at i = 1.8 with 6000 particles) the factors 0.5 / 0.8 / 1.0 took 63800 / 40200 / 33600 cycles and ended at n = 0.503 / 0.498 / 0.504 from 0.523 (data/paper/calibration.md: session 15)."
+relax_damping_META := --set analyse.metric=porosity --set analyse.reference=$(OUT)/relax_damping/s0.2.rec \
+  --set "analyse.knob=local damping in relax" --set analyse.parameter=dem.local_damping \
+  --set "analyse.reference_name=the default damping 0.2" --set analyse.tolerance=0.02 \
+  --set "analyse.error_unit=porosity (-)" --set analyse.default_setting=0.2 \
+  --set "analyse.note=The base of relax_timestep relaxed with another Cundall damping (in relax alone and at the config's relax factor). Damping is not a numerical knob of a collapse: the less damped skeleton compacts further. On session 14's base n = 0.43 / 0.47 / 0.52 at 0.05 / 0.2 / 0.7 with relax's factor 1.0 (0.42 / 0.48 / 0.53 with 0.5). On a collapsing extraction of the 10000-particle paper run the damping 0.5 or 0.7 let no collapse happen at all (n 0.523 kept against 0.503 at 0.2: data/paper/calibration.md: session 15) though it converges three to six times sooner. The default stays at 0.2 (the paper's and YADE's) with which the strength and compaction targets were calibrated. The tolerance is relax_timestep's."
 detach_cycles_META := --set analyse.metric=detached --set analyse.reference=last \
   --set "analyse.knob=detach cycles" --set analyse.parameter=detach.cycles \
   --set "analyse.reference_name=the most cycles swept" --set analyse.tolerance=0.02 \
