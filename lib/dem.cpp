@@ -65,6 +65,10 @@ void ServoParams::declare(ConfigSchema& s) {
   s.add(d, "stress_tolerance", &stress_tolerance, "1", "relative stress error for the goal", 1e-9, 1.0);
   s.add(d, "unbalanced_tolerance", &unbalanced_tolerance, "1", "unbalanced force ratio for the goal",
         1e-9, 1.0);
+  s.add(d, "stall_cycles", &stall_cycles, "",
+        "compress and relax fail as stalled when the unbalanced force, above its goal, has not halved within "
+        "this many cycles (a time step too large for the goal, or a sample that keeps flowing); 0 = never",
+        int64_t(0), std::numeric_limits<int64_t>::max());
 }
 
 void ServoParams::validate() const { validate_declared(*this); }

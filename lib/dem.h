@@ -94,6 +94,9 @@ struct ServoParams {
   double smoothing = 0.9;
   double stress_tolerance = 0.01;     // relative |sigma_aa - goal| / |goal|
   double unbalanced_tolerance = 1e-3; // unbalanced force ratio
+  // An equilibrium search (compress, relax) fails as stalled when the unbalanced force, while above
+  // unbalanced_tolerance, has not fallen to half its last mark within this many cycles (0 = never).
+  int64_t stall_cycles = 500000;
 
   void declare(ConfigSchema& schema);  // section "servo"
   void validate() const;               // the declared ranges (validate_declared)

@@ -1,7 +1,9 @@
 #include "stage_compress.h"
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 #include "errors.h"
 #include "progress.h"
@@ -26,15 +28,34 @@ int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_ever
   Progress prog(stage, max_cycles, false);
   int64_t done = 0;
   bool reached = false;
+  // Stall watch: the mark is the unbalanced force when it last halved (or went below its goal).
+  const ServoParams& sp = e.servo_params();
+  double mark = std::numeric_limits<double>::infinity();
+  int64_t mark_at = 0;
   while (done < max_cycles) {
     int64_t chunk = std::min<int64_t>(max_cycles - done, std::max<int64_t>(check_every, 2000));
     bool r = false;
     done += e.run_until_goal(chunk, check_every, &r);
     char extra[160];
-    std::snprintf(extra, sizeof extra, "unbalanced=%.2e p=%.4g Pa", e.unbalanced_force(), e.mean_stress());
+    const double unb = e.unbalanced_force();
+    std::snprintf(extra, sizeof extra, "unbalanced=%.2e p=%.4g Pa", unb, e.mean_stress());
     // the bar and its ETA follow the distance to the goal that ends this loop, not max_cycles
     prog.update_convergence(done, e.servo_goal_distance(), extra);
     if (r) { reached = true; break; }
+    if (!(unb > sp.unbalanced_tolerance) || unb <= 0.5 * mark) {
+      mark = unb;
+      mark_at = done;
+    } else if (sp.stall_cycles > 0 && done - mark_at >= sp.stall_cycles && std::isfinite(mark)) {
+      char msg[480];
+      std::snprintf(msg, sizeof msg,
+                    "%s: no equilibrium: the unbalanced force stalled at %.3e (goal %.1e; not halved since "
+                    "%.3e, %lld cycles ago, servo.stall_cycles) after %lld cycles; the time step may be too "
+                    "large for the goal (reduce %s) or the sample keeps flowing",
+                    stage, unb, sp.unbalanced_tolerance, mark, (long long)(done - mark_at), (long long)done,
+                    std::string(stage) == "relax" ? "relax.timestep_safety or dem.timestep_safety"
+                                                   : "dem.timestep_safety");
+      throw RuntimeFailure(msg);
+    }
   }
   if (!reached) {
     const Mat3& s = e.stress();

@@ -1,6 +1,7 @@
 #include "stage_relax.h"
 
 #include <limits>
+#include <string>
 
 #include "dem_engine.h"
 #include "errors.h"
@@ -65,7 +66,15 @@ int64_t run_relax(State& s, const DemParams& dem, const ServoParams& servo, cons
   s.scalars["relax_removed_drift_velocity"] = p.remove_drift ? remove_mean_velocity(s.particles) : 0.0;
   DemEngine e(s, law, servo, threads);
   e.set_isotropic_stress_goal(p0);
-  int64_t cycles = equilibrate_or_fail(e, p.max_cycles, p.check_every, "relax");
+  int64_t cycles = 0;
+  try {
+    cycles = equilibrate_or_fail(e, p.max_cycles, p.check_every, "relax");
+  } catch (const RuntimeFailure& f) {
+    if (!(p.timestep_safety > 0)) throw;
+    // a blow-up message names dem.timestep_safety; here the factor in use is relax's own
+    throw RuntimeFailure(std::string(f.what()) + " [relax runs at relax.timestep_safety = " +
+                         dem_detail::fmt(p.timestep_safety) + " in place of dem.timestep_safety]");
+  }
   e.sync_to_state();
   s.scalars["relax_cycles"] = static_cast<double>(cycles);
   return cycles;

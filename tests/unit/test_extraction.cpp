@@ -341,6 +341,44 @@ TEST(Extraction, RelaxHasItsOwnTimeStepFactor) {
   EXPECT_THROW(run_relax(c, dem, ServoParams(), rp, 1), ConfigError);
 }
 
+TEST(Extraction, RelaxFailsEarlyWhenTheUnbalancedForceStalls) {
+  // A time step too large for the equilibrium goal: the unbalanced force stops falling far above it.
+  // relax says so after servo.stall_cycles instead of running to relax.max_cycles; with the watch
+  // off (0) the same run ends at max_cycles, with the plain message.
+  ServoParams sp;
+  sp.unbalanced_tolerance = 1e-7;
+  sp.stall_cycles = 20000;
+  RelaxParams rp;
+  rp.timestep_safety = 2.0;
+  rp.max_cycles = 200000;
+  State s = compressed_sample();
+  try {
+    run_relax(s, sample_dem(), sp, rp, 1);
+    FAIL() << "relax reported success";
+  } catch (const RuntimeFailure& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("stalled"), std::string::npos) << m;
+    EXPECT_NE(m.find("relax.timestep_safety"), std::string::npos) << m;
+    EXPECT_EQ(m.find("200000 cycles"), std::string::npos) << m;  // it did not run to max_cycles
+  }
+  sp.stall_cycles = 0;
+  rp.max_cycles = 60000;
+  State t = compressed_sample();
+  try {
+    run_relax(t, sample_dem(), sp, rp, 1);
+    FAIL() << "relax reported success";
+  } catch (const RuntimeFailure& e) {
+    EXPECT_EQ(std::string(e.what()).find("stalled"), std::string::npos) << e.what();
+  }
+  // the watch leaves a converging relax alone
+  ServoParams ok;
+  ok.stall_cycles = 2000;
+  State u = compressed_sample();
+  RelaxParams plain;
+  run_relax(u, sample_dem(), ok, plain, 1);
+  EXPECT_LT(u.unbalanced_force, ok.unbalanced_tolerance);
+}
+
 TEST(Extraction, RelaxFailsClearlyWithoutEnoughCycles) {
   State s = compressed_sample();
   // Disturb the sample: remove a quarter of the particles, then allow only 10 cycles.
