@@ -210,6 +210,28 @@ void FlowParams::declare(ConfigSchema& s) {
         "sqrt(A_f / pi), conductance a^3 / (3 mu)) in series with the hydraulic-radius (Poiseuille) conductance: "
         "g = g_hr / (1 + beta 3 pi R_h^2 / (2 l a)); 0 = the paper's hydraulic-radius model alone (lib/MODEL.md 3.5)",
         0.0, 100.0);
+  s.add("flow", "conductance_model", &conductance_model,
+        "throat conductance (lib/MODEL.md 3.5): hydraulic_radius = the paper's g = A_f R_h^2 / (2 mu) (with the "
+        "orifice when orifice_weight > 0, as before this key existed); orifice = the same with the Sampson orifice of "
+        "weight orifice_weight (> 0 required); constriction = g = C A_f R_h^(2 w_h) r_c^(2 w_c) r_p^(2 w_p) / (2 mu), "
+        "w_h = 1 - w_c - w_p, r_c the throat's constriction radius, r_p the larger inscribed radius of its two pores "
+        "(session 15: SC, BCC, FCC lattices at phi 0.34 to touching and random arrays at 0.30-0.64 within 10 % of "
+        "exact Stokes values)",
+        {"hydraulic_radius", "orifice", "constriction"});
+  s.add("flow", "constriction_scale", &constriction_scale, "-",
+        "conductance_model = constriction: C, the factor on A_f R^2 / (2 mu) (fitted, session 15: 0.495)", 1e-3, 10.0);
+  s.add("flow", "constriction_weight", &constriction_weight, "-",
+        "conductance_model = constriction: w_c, the constriction radius's share of the effective radius's exponent "
+        "(fitted: 0.6; w_c + pore_weight <= 1)",
+        0.0, 1.0);
+  s.add("flow", "pore_weight", &pore_weight, "-",
+        "conductance_model = constriction: w_p, the share of the larger pore inscribed radius (fitted: 0.15; "
+        "constriction_weight + w_p <= 1)",
+        0.0, 1.0);
+  s.add("flow", "min_radius_fraction", &min_radius_fraction, "mean facet radii",
+        "conductance_model = constriction: floor on the constriction and pore radii (a closed throat, r_c = 0, "
+        "keeps a small conductance so that no pore is cut off)",
+        1e-9, 0.5);
   s.add("flow", "solver", &solver,
         "linear solver: amg (CG + our smoothed-aggregation multigrid, near-linear), boomeramg (CG + hypre's "
         "BoomerAMG; needs MPI, initialised on first use), cholmod (direct sparse Cholesky, superlinear), cg (CG + "
@@ -258,6 +280,26 @@ NetworkOptions FlowParams::network_options() const {
   o.min_throat_length = min_throat_length;
   o.min_fluid_area_fraction = min_fluid_area_fraction;
   o.orifice_weight = orifice_weight;
+  using Model = NetworkOptions::Conductance;
+  if (conductance_model == "hydraulic_radius") o.conductance_model = Model::hydraulic_radius;
+  else if (conductance_model == "orifice") {
+    if (!(orifice_weight > 0))
+      throw ConfigError("flow.conductance_model = orifice needs flow.orifice_weight > 0 (e.g. 0.3)");
+    o.conductance_model = Model::orifice;
+  } else if (conductance_model == "constriction") {
+    if (orifice_weight > 0)
+      throw ConfigError("flow.orifice_weight applies to conductance_model = hydraulic_radius | orifice, not constriction");
+    if (constriction_weight + pore_weight > 1)
+      throw ConfigError("flow.constriction_weight + flow.pore_weight must be at most 1, got " +
+                        std::to_string(constriction_weight + pore_weight));
+    o.conductance_model = Model::constriction;
+  } else
+    throw ConfigError("flow.conductance_model must be hydraulic_radius, orifice or constriction, got '" +
+                      conductance_model + "'");
+  o.constriction_scale = constriction_scale;
+  o.constriction_weight = constriction_weight;
+  o.pore_weight = pore_weight;
+  o.min_radius_fraction = min_radius_fraction;
   o.details = constrictions;
   return o;
 }

@@ -51,7 +51,12 @@ struct FlowParams {                        // section "flow"
   double degeneracy_jitter = 1e-9;         // x largest radius: centres moved if a lattice cannot be triangulated
   double min_throat_length = 1e-3;         // x mean radius of the facet's spheres
   double min_fluid_area_fraction = 0.01;   // x facet triangle area
+  std::string conductance_model = "hydraulic_radius";  // hydraulic_radius (the paper's) | orifice | constriction
   double orifice_weight = 0;               // beta of the orifice resistance in series (0 = the paper's model)
+  double constriction_scale = 0.495;       // conductance_model = constriction: C
+  double constriction_weight = 0.6;        // ... w_c, share of the constriction radius
+  double pore_weight = 0.15;               // ... w_p, share of the larger pore's inscribed radius
+  double min_radius_fraction = 0.01;       // ... floor on r_c and r_p, x mean facet radius
   std::string solver = "amg";              // amg | boomeramg | cholmod | cg (see below)
   double cg_tolerance = 1e-10;             // relative residual for solver = amg | cg (make fidelity: solver)
   AmgOptions amg;  // flow.amg_strength, amg_strength_decay, amg_coarse_size, amg_prune, max_iterations

@@ -77,6 +77,9 @@ void pore_geometry(const PeriodicTriangulation& tri, std::vector<Pore>& pores) {
     for (int k = 0; k < 4; ++k)
       solid += R[k] * R[k] * R[k] * solid_angle(x[k], x[(k + 1) % 4], x[(k + 2) % 4], x[(k + 3) % 4]) / 3.0;
     P.void_volume = std::max(0.0, tet_volume - solid);
+    double rin = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 4; ++k) rin = std::min(rin, (P.centre - x[k]).norm() - R[k]);
+    P.inscribed_radius = rin;
   }
 }
 
@@ -194,8 +197,25 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
       double r2 = R[0] * R[0] + R[1] * R[1] + R[2] * R[2];
       for (int k = 0; k < 3; ++k) th.drag_area[k] = R[k] * R[k] / r2 * af;
     }
-    double g = cond_factor * af * rh * rh;
-    if (opt.orifice_weight > 0) {
+    using Model = NetworkOptions::Conductance;
+    const bool want_rc = opt.details || opt.conductance_model == Model::constriction;
+    const double rc = want_rc ? constriction_radius(v, R) : 0.0;
+    double g;
+    if (opt.conductance_model == Model::constriction) {
+      // The resistance of the pore-to-pore passage is set mostly by its neck (the constriction radius r_c,
+      // which the double cone's mean R_h overstates in open packings: the wide gaps between spheres that do
+      // not touch enlarge the void volume without carrying much flow), widened by the larger of the two
+      // pores it opens into (r_p); R_h keeps a share. R^2 = R_h^(2 w_h) r_c^(2 w_c) r_p^(2 w_p), w_h + w_c
+      // + w_p = 1 (a weighted geometric mean of the three radii), g = C A_f R^2 / (2 mu).
+      const double floor_r = opt.min_radius_fraction * rmean;
+      const double rp = std::max({net.pores[t].inscribed_radius, net.pores[th.pore[1]].inscribed_radius, floor_r});
+      const double wh = 1.0 - opt.constriction_weight - opt.pore_weight;
+      g = cond_factor * opt.constriction_scale * af * std::pow(rh, 2.0 * wh) *
+          std::pow(std::max(rc, floor_r), 2.0 * opt.constriction_weight) * std::pow(rp, 2.0 * opt.pore_weight);
+    } else {
+      g = cond_factor * af * rh * rh;
+    }
+    if (opt.conductance_model != Model::constriction && opt.orifice_weight > 0) {
       // The throat's short, wide passage resists more than a duct of its hydraulic radius: a Sampson
       // orifice (a hole of radius a in a thin wall, flux a^3 dp / (3 mu)) in series with the
       // Poiseuille duct (flux A_f R_h^2 dp / (2 mu l)); their ratio is 3 pi R_h^2 / (2 l a).
@@ -205,7 +225,7 @@ PoreNetwork build_pore_network(const PeriodicTriangulation& tri, const NetworkOp
     th.transmissibility = g / len;
     gmin = std::min(gmin, g);
     gmax = std::max(gmax, g);
-    if (opt.details) net.throat_details[q] = ThroatDetail{g, len, area, af, rh, constriction_radius(v, R)};
+    if (opt.details) net.throat_details[q] = ThroatDetail{g, len, area, af, rh, rc};
   }
   net.guarded_lengths = guarded;
   net.clamped_fluid_areas = clamped;

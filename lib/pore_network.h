@@ -42,6 +42,7 @@ namespace suff {
 struct Pore {
   Vec3 centre;               // power centre (m)
   double void_volume = 0;    // tet volume minus the sphere sectors at its vertices (m^3), >= 0
+  double inscribed_radius = 0;  // min over its 4 spheres of |centre - x_k| - R_k (m; < 0 if the centre is in a sphere)
   double pressure = 0;       // full pressure (periodic part + grad p . x) at this real pore (Pa)
 };
 
@@ -72,7 +73,15 @@ struct NetworkOptions {
   double degeneracy_jitter = 1e-9;       // x largest radius (triangulate_periodic)
   double min_throat_length = 1e-3;       // x mean facet radius
   double min_fluid_area_fraction = 0.01; // x triangle area
+  // Throat conductance model (lib/MODEL.md §3.5). hydraulic_radius applies the orifice too when
+  // orifice_weight > 0 (the option's behaviour before conductance_model existed).
+  enum class Conductance { hydraulic_radius, orifice, constriction };
+  Conductance conductance_model = Conductance::hydraulic_radius;
   double orifice_weight = 0;             // beta: Sampson orifice in series (0 = hydraulic radius alone)
+  double constriction_scale = 0.495;     // C of the constriction model
+  double constriction_weight = 0.6;      // w_c: exponent share of the constriction radius
+  double pore_weight = 0.15;             // w_p: exponent share of the larger pore's inscribed radius
+  double min_radius_fraction = 0.01;     // floor on r_c and r_p, x mean facet radius
   bool details = true;                   // keep every throat's ThroatDetail (with its constriction radius)
 };
 

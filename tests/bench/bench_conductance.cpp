@@ -12,11 +12,13 @@
 // simple cubic, one sphere at the centre of each cell. Rows with a column `status` other than "ok"
 // are skipped.
 //
-// Usage: bench_conductance [--table data/stokes_sc_arrays.csv [--lattices sc,bcc,fcc]]... [--cells n] [--orifice beta]
+// Usage: bench_conductance [--table data/stokes_sc_arrays.csv [--lattices sc,bcc,fcc]]... [--cells n] [--orifice beta] [--model m]
 //                          [--out conductance.csv]
 //   (--table may be given several times: the rows of all tables; --lattices keeps only those
 //   arrangements of the table just named, e.g. the LBM table's BCC and FCC beside Zick & Homsy's SC;
-//   --orifice: flow.orifice_weight, the conductance model; 0 by default, the paper's)
+//   --orifice: flow.orifice_weight; 0 by default, the paper's model;
+//   --model: flow.conductance_model: hydraulic_radius (default; with --orifice > 0 the orifice applies),
+//   orifice (needs --orifice > 0) or constriction (lib/MODEL.md §3.5, session 15))
 //   writes one row per solid fraction and arrangement (<lattice>_lattice, <lattice>_jittered), and
 //   <out stem>.png (ratio against solid fraction, one series per lattice and arrangement).
 #include <algorithm>
@@ -64,6 +66,7 @@ int main(int argc, char** argv) {
   std::string out = "conductance.csv";
   int cells = 3;
   double orifice = 0;
+  std::string model = "hydraulic_radius";
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];
     if (s == "--table" && i + 1 < argc) {
@@ -73,8 +76,9 @@ int main(int argc, char** argv) {
     else if (s == "--cells" && i + 1 < argc) cells = std::atoi(argv[++i]);
     else if (s == "--out" && i + 1 < argc) out = argv[++i];
     else if (s == "--orifice" && i + 1 < argc) orifice = std::atof(argv[++i]);
+    else if (s == "--model" && i + 1 < argc) model = argv[++i];
     else {
-      std::fprintf(stderr, "usage: bench_conductance [--table CSV [--lattices sc,bcc,fcc]]... [--cells n] [--orifice beta] "
+      std::fprintf(stderr, "usage: bench_conductance [--table CSV [--lattices sc,bcc,fcc]]... [--cells n] [--orifice beta] [--model m] "
                            "[--out CSV]\n");
       return 2;
     }
@@ -126,6 +130,7 @@ int main(int argc, char** argv) {
           fp.gradient = 1;
           fp.solver = "cholmod";
           fp.orifice_weight = orifice;
+          fp.conductance_model = model;
           const auto t0 = std::chrono::steady_clock::now();
           try {
             const FlowResult res = solve_flow(x, rad, Vec3(cells * step, cells * step, cells * step), fp);

@@ -16,8 +16,9 @@
 // The fit was made on hard-sphere configurations at phi <= 0.6 (the paper's range); the compressed
 // arrays are frictional packings, so above 0.6 the row compares with an extrapolation of the fit.
 //
-// Usage: bench_random_arrays [--n 1000] [--seed 1] [--orifice beta] [--out random_arrays.csv]
-//   (--orifice: flow.orifice_weight, the conductance model; 0 by default, the paper's)
+// Usage: bench_random_arrays [--n 1000] [--seed 1] [--orifice beta] [--model m] [--out random_arrays.csv]
+//   (--orifice: flow.orifice_weight, the conductance model; 0 by default, the paper's; --model:
+//   flow.conductance_model, hydraulic_radius (default), orifice (needs --orifice > 0) or constriction)
 //   writes one row per array and <out stem>.png (k_PFV / k_fit against the solid fraction).
 #include <unistd.h>
 
@@ -56,6 +57,7 @@ struct Row {
 int main(int argc, char** argv) {
   int64_t n = 1000, seed = 1;
   double orifice = 0;
+  std::string model = "hydraulic_radius";
   std::string out = "random_arrays.csv";
   for (int i = 1; i < argc; ++i) {
     const std::string s = argv[i];
@@ -63,8 +65,9 @@ int main(int argc, char** argv) {
     else if (s == "--seed" && i + 1 < argc) seed = std::atoll(argv[++i]);
     else if (s == "--out" && i + 1 < argc) out = argv[++i];
     else if (s == "--orifice" && i + 1 < argc) orifice = std::atof(argv[++i]);
+    else if (s == "--model" && i + 1 < argc) model = argv[++i];
     else {
-      std::fprintf(stderr, "usage: bench_random_arrays [--n N] [--seed s] [--orifice beta] [--out CSV]\n");
+      std::fprintf(stderr, "usage: bench_random_arrays [--n N] [--seed s] [--orifice beta] [--model m] [--out CSV]\n");
       return 2;
     }
   }
@@ -87,6 +90,7 @@ int main(int argc, char** argv) {
       FlowParams fp;
       fp.gradient = 1;
       fp.orifice_weight = orifice;
+      fp.conductance_model = model;
       const auto t0 = std::chrono::steady_clock::now();
       try {
         r.k_pfv = solve_flow(s.particles.position, s.particles.radius, s.cell.edges, fp).permeability;
