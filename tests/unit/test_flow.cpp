@@ -346,6 +346,152 @@ TEST(Flow, OrificeInSeriesLowersEachThroatByItsRatio) {
   expect_total_force(b, p.L);
 }
 
+namespace {
+
+// Body-centred cubic lattice, n^3 cells of step s, spheres of radius a at (1/4, 1/4, 1/4) and
+// (3/4, 3/4, 3/4) of the step (as tests/bench/cubic_lattices.h). Its Delaunay tetrahedra are all the
+// same disphenoid, e.g. A (0,0,0), B (1,0,0), C (1/2,1/2,1/2), D (1/2,-1/2,1/2) (AB = CD = s, the other
+// edges s sqrt(3)/2), so every throat is the same triangle ABC.
+Packing bcc(int n, double s, double a) {
+  Packing p;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        for (double o : {0.25, 0.75}) {
+          p.x.emplace_back((i + o) * s, (j + o) * s, (k + o) * s);
+          p.r.push_back(a);
+        }
+  p.L = Vec3(n * s, n * s, n * s);
+  return p;
+}
+
+}  // namespace
+
+TEST(Flow, ConstrictionModelMatchesItsFormulaOnABccThroat) {
+  // Every throat of a BCC lattice is the triangle ABC above; by hand, with step s and radius a:
+  //  - fluid area A_f = area - pi a^2 / 2 (three sectors, angles summing to pi; 2a < s sqrt(3)/2, so
+  //    the disks neither overlap nor reach the opposite edges), area = s^2 sqrt(2) / 4;
+  //  - constriction radius r_c = R_ABC - a, R_ABC = s^3 (3/4) / (4 area) the triangle's circumradius
+  //    (acute triangle: the circle tangent to the three disks is centred at its circumcentre);
+  //  - pore inscribed radius r_p = s sqrt(5) / 4 - a (circumcentre (1/2, 0, 1/4) of ABCD, equal radii:
+  //    the power centre), the same for both pores;
+  //  - pore-to-pore length l = s sqrt(2) / 4 (the neighbour across ABC is ABCE, E = (1/2,1/2,-1/2),
+  //    circumcentre (1/2, 1/4, 0)).
+  // The constriction model's g must be C A_f R_h^(2 w_h) r_c^(2 w_c) r_p^(2 w_p) / (2 mu) with those values
+  // (R_h, the double cone's, from the throat's detail: it is the paper model's, unchanged).
+  const double s = 1e-3, a = 0.35e-3;
+  const Packing p = bcc(3, s, a);
+  FlowParams fp = params(1.0);
+  fp.solver = "cholmod";
+  fp.constrictions = true;
+  const FlowResult hr = solve_flow(p.x, p.r, p.L, fp);
+  fp.conductance_model = "constriction";
+  const FlowResult cn = solve_flow(p.x, p.r, p.L, fp);
+  const double area = s * s * std::sqrt(2.0) / 4, af = area - M_PI * a * a / 2;
+  const double rc = s * s * s * 0.75 / (4 * area) - a, rp = s * std::sqrt(5.0) / 4 - a, l = s * std::sqrt(2.0) / 4;
+  const double wc = fp.constriction_weight, wp = fp.pore_weight, wh = 1 - wc - wp;
+  ASSERT_EQ(cn.net.throats.size(), hr.net.throats.size());
+  ASSERT_EQ(cn.net.throats.size(), 12u * p.x.size());  // 6 tetrahedra (volume s^3 / 12) per sphere, 2 facets each
+  for (size_t t = 0; t < cn.net.throats.size(); ++t) {
+    const ThroatDetail& d = cn.net.throat_details.at(t);
+    const ThroatDetail& d0 = hr.net.throat_details.at(t);
+    ASSERT_NEAR(d.area, area, 1e-9 * area);
+    ASSERT_NEAR(d.fluid_area, af, 1e-9 * af);
+    ASSERT_NEAR(d.constriction_radius, rc, 1e-9 * rc);
+    ASSERT_NEAR(d.length, l, 1e-9 * l);
+    ASSERT_EQ(d.hydraulic_radius, d0.hydraulic_radius);
+    const double rh = d.hydraulic_radius;
+    // the paper's model on the same throat
+    ASSERT_NEAR(d0.conductance, af * rh * rh / (2 * fp.viscosity), 1e-9 * d0.conductance);
+    const double expect = fp.constriction_scale * af * std::pow(rh, 2 * wh) * std::pow(rc, 2 * wc) *
+                          std::pow(rp, 2 * wp) / (2 * fp.viscosity);
+    ASSERT_NEAR(d.conductance, expect, 1e-9 * expect) << "throat " << t;
+    ASSERT_NEAR(cn.net.throats[t].transmissibility, expect / l, 1e-9 * expect / l);
+  }
+  for (const Pore& q : cn.net.pores) ASSERT_NEAR(q.inscribed_radius, rp, 1e-9 * rp);
+  expect_total_force(cn, p.L);
+  EXPECT_LE(cn.max_flux_residual, 1e-8);
+}
+
+TEST(Flow, ConstrictionModelWithinTenPercentOfStokesOnBccAndTheDefaultIsThePapers) {
+  // BCC at solid fraction 0.45: lattice-Boltzmann drag K = 31.668 (data/stokes_cubic_arrays_lbm.csv),
+  // k = 2 a^2 / (9 phi K). The paper's model is 1.96 x that, the constriction model within 10 %
+  // (session 15: 1.012).
+  const double s = 1e-3, phi = 0.45, a = s * std::cbrt(3 * phi / (8 * M_PI));
+  const double k_exact = 2 * a * a / (9 * phi * 31.668);
+  const Packing p = bcc(3, s, a);
+  FlowParams fp = params(1.0);
+  fp.solver = "cholmod";
+  const double k_default = solve_flow(p.x, p.r, p.L, fp).permeability;
+  fp.conductance_model = "constriction";
+  const double k_cn = solve_flow(p.x, p.r, p.L, fp).permeability;
+  EXPECT_GT(k_default / k_exact, 1.8);
+  EXPECT_NEAR(k_cn / k_exact, 1.0, 0.1);
+}
+
+TEST(Flow, DefaultConductanceIsBitwiseTheHydraulicRadiusModel) {
+  // The default (flow.conductance_model = hydraulic_radius, orifice_weight 0) is the paper's
+  // g = kappa A_f R_h^2 / (2 mu), to the bit; naming the model changes nothing, nor does orifice = the
+  // hydraulic_radius model with the same beta.
+  Packing p = dense(300, 11);
+  FlowParams fp = params(1.0);
+  fp.constrictions = true;
+  fp.permeability_factor = 1.7;
+  EXPECT_EQ(fp.conductance_model, "hydraulic_radius");
+  const FlowResult a = solve_flow(p.x, p.r, p.L, fp);
+  const double cf = fp.permeability_factor / (2.0 * fp.viscosity);
+  for (size_t t = 0; t < a.net.throats.size(); ++t) {
+    const ThroatDetail& d = a.net.throat_details.at(t);
+    ASSERT_EQ(d.conductance, cf * d.fluid_area * d.hydraulic_radius * d.hydraulic_radius) << "throat " << t;
+    ASSERT_EQ(a.net.throats[t].transmissibility, d.conductance / d.length);
+  }
+  fp.orifice_weight = 0.3;
+  const FlowResult b = solve_flow(p.x, p.r, p.L, fp);
+  fp.conductance_model = "orifice";
+  const FlowResult c = solve_flow(p.x, p.r, p.L, fp);
+  ASSERT_EQ(b.net.throats.size(), c.net.throats.size());
+  for (size_t t = 0; t < b.net.throats.size(); ++t)
+    ASSERT_EQ(b.net.throats[t].transmissibility, c.net.throats[t].transmissibility);
+  EXPECT_EQ(b.permeability, c.permeability);
+  EXPECT_LT(b.permeability, a.permeability);
+  // the constriction model: another conductance, the exact checks still hold (polydisperse packing)
+  fp.conductance_model = "constriction";
+  fp.orifice_weight = 0;
+  const FlowResult d = solve_flow(p.x, p.r, p.L, fp);
+  EXPECT_NE(d.permeability, a.permeability);
+  EXPECT_GT(d.permeability, 0);
+  expect_total_force(d, p.L);
+  EXPECT_LE(d.max_flux_residual, 1e-6);
+}
+
+TEST(Flow, ConductanceModelOptionsAreChecked) {
+  FlowParams fp;
+  ConfigSchema schema;
+  fp.declare(schema);
+  schema.apply_set("flow.conductance_model=constriction");
+  schema.apply_set("flow.constriction_scale=0.6");
+  schema.apply_set("flow.constriction_weight=0.5");
+  schema.apply_set("flow.pore_weight=0.2");
+  schema.apply_set("flow.min_radius_fraction=0.02");
+  const NetworkOptions o = fp.network_options();
+  EXPECT_EQ(o.conductance_model, NetworkOptions::Conductance::constriction);
+  EXPECT_EQ(o.constriction_scale, 0.6);
+  EXPECT_EQ(o.constriction_weight, 0.5);
+  EXPECT_EQ(o.pore_weight, 0.2);
+  EXPECT_EQ(o.min_radius_fraction, 0.02);
+  EXPECT_THROW(schema.apply_set("flow.conductance_model=kozeny"), ConfigError);
+  EXPECT_THROW(schema.apply_set("flow.pore_weight=1.5"), ConfigError);
+  schema.apply_set("flow.pore_weight=0.6");  // w_c + w_p = 1.1 > 1
+  EXPECT_THROW(fp.network_options(), ConfigError);
+  schema.apply_set("flow.pore_weight=0.2");
+  schema.apply_set("flow.orifice_weight=0.3");  // the orifice is not part of the constriction model
+  EXPECT_THROW(fp.network_options(), ConfigError);
+  schema.apply_set("flow.conductance_model=orifice");
+  EXPECT_EQ(fp.network_options().conductance_model, NetworkOptions::Conductance::orifice);
+  schema.apply_set("flow.orifice_weight=0");  // orifice needs beta > 0
+  EXPECT_THROW(fp.network_options(), ConfigError);
+}
+
 TEST(Flow, ParametersAreDeclared) {
   FlowParams fp;
   ConfigSchema schema;
