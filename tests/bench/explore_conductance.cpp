@@ -10,6 +10,7 @@
 //   explore_conductance dump DIR             per-throat features of every case to DIR/throats_<case>.csv
 //   explore_conductance eval DIR MODEL p1 p2 p3 [p4]   every case's ratio for one model
 //   explore_conductance eval DIR - < LINES   one summary line per "MODEL p1 p2 p3 [p4]" line (a grid)
+//   explore_conductance h5 STATE.h5          the three models on a saved state (e.g. polydisperse)
 //   explore_conductance cost STATE.txt k     geometry and flow-solve time of the library's models on k^3
 //                                            copies of a saved array
 // Models: paper; orifice beta; pow C m beta (R_h^2 (r_c/R_h)^m / (1 + beta x Sampson ratio));
@@ -38,6 +39,7 @@
 #include "flow_solver.h"
 #include "stage_compress.h"
 #include "stage_pack.h"
+#include "state_io.h"
 
 using namespace suff;
 
@@ -226,6 +228,26 @@ int main(int argc, char** argv) {
         std::snprintf(b, sizeof b, "/comp_%02.0f_s%lld.txt", cf, (long long)seed);
         save(dir + b, s);
         std::fprintf(stderr, "%s\n", b);
+      }
+      return 0;
+    }
+    if (mode == "h5") {  // explore_conductance h5 STATE.h5: both models on a saved (polydisperse) state
+      const State st = read_state(dir);
+      double kh = 0;
+      for (const char* model : {"hydraulic_radius", "orifice", "constriction"}) {
+        FlowParams fp;
+        fp.gradient = 1;
+        fp.conductance_model = model;
+        if (std::string(model) == "orifice") fp.orifice_weight = 0.3;
+        fp.constrictions = true;
+        const FlowResult res = solve_flow(st.particles.position, st.particles.radius, st.cell.edges, fp);
+        if (kh == 0) kh = res.permeability;
+        int closed = 0;
+        for (const ThroatDetail& d : res.net.throat_details) closed += d.constriction_radius == 0;
+        std::printf("%s: spheres %zu porosity %.4f k %.4g m2 (x%.3f of hydraulic_radius), %d iterations, residual %.2g, "
+                    "throats %zu, closed (r_c = 0) %d, total %.3f s\n",
+                    model, st.particles.position.size(), st.compute_porosity(), res.permeability, res.permeability / kh,
+                    res.solver.iterations, res.max_flux_residual, res.net.throats.size(), closed, res.timings.total());
       }
       return 0;
     }
