@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "errors.h"
 #include "periodic_facets.h"
@@ -45,7 +46,7 @@ void roots(double a2, double a1, double a0, double scale, std::vector<double>& o
 
 }  // namespace
 
-double constriction_radius(const Vec3 c[3], const double r[3]) {
+double constriction_radius(const Vec3 c[3], const double r[3], bool exhaustive) {
   Vec3 e1 = c[1] - c[0];
   double l1 = e1.norm();
   Vec3 nrm = e1.cross(c[2] - c[0]);
@@ -89,6 +90,17 @@ double constriction_radius(const Vec3 c[3], const double r[3]) {
         if (std::isfinite(p[0]) && std::isfinite(p[1]) && inside(p)) best = std::max(best, objective(P, r, p));
       }
     }
+  }
+  // The maximum is an Apollonius point inside the triangle or a point of its sides (the objective, a
+  // minimum of distance functions, has no other interior maximum). On side k-m the objective is at
+  // most half the gap (|P_k - P_m| - r_k - r_m) / 2, since the two distances sum to the side's
+  // length; so an inside Apollonius point at least that open on every side is the maximum, and the
+  // usual throat stops here (the same radius as the exhaustive search: tests/unit/test_constriction.cpp).
+  if (!exhaustive && best > 0) {
+    double gap = -std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k)
+      gap = std::max(gap, 0.5 * ((P[(k + 1) % 3] - P[k]).norm() - r[k] - r[(k + 1) % 3]));
+    if (best >= gap) return best;
   }
   // 2. Edge points where two distance functions are equal; 3. vertices.
   std::vector<double> ts;

@@ -17,7 +17,9 @@
 
 namespace suff {
 
-double constriction_radius(const Vec3 c[3], const double r[3]);
+// exhaustive: evaluate every candidate even when an open Apollonius point lies inside the triangle
+// (which is then the maximum; the default stops there).
+double constriction_radius(const Vec3 c[3], const double r[3], bool exhaustive = false);
 
 // Constriction radius of the facet of real tetrahedron `tet` opposite its vertex `facet`.
 double facet_constriction_radius(const PeriodicTriangulation& tri, int tet, int facet);

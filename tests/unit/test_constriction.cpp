@@ -67,6 +67,39 @@ TEST(Constriction, UnequalTriplesMatchBruteForce) {
   EXPECT_GT(open, 20);  // most random triples have an open constriction
 }
 
+TEST(Constriction, StoppingAtAnOpenApolloniusPointChangesNothing) {
+  // The default stops at an open Apollonius point inside the triangle; the exhaustive search over
+  // every candidate gives the same radius on random triangles of every shape (acute and obtuse,
+  // unequal, touching and overlapping circles), and many of them take the short path.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(0, 1);
+  int open = 0, differ = 0, short_path = 0;
+  double worst = 0;
+  for (int trial = 0; trial < 200000; ++trial) {
+    Vec3 c[3];
+    double r[3];
+    for (int k = 0; k < 3; ++k) {
+      c[k] = place(3 * U(rng), 3 * U(rng));
+      r[k] = 0.05 + 1.5 * U(rng) * U(rng);
+    }
+    const double fast = constriction_radius(c, r), full = constriction_radius(c, r, true);
+    if (full > 0) ++open;
+    // the short path's condition, from the outside: an open radius at least every side's half gap
+    double gap = -1e300;
+    for (int k = 0; k < 3; ++k)
+      gap = std::max(gap, 0.5 * ((c[(k + 1) % 3] - c[k]).norm() - r[k] - r[(k + 1) % 3]));
+    if (full > 0 && full >= gap) ++short_path;
+    if (fast != full) {
+      ++differ;
+      worst = std::max(worst, std::abs(fast - full) / std::max(full, 1e-300));
+    }
+  }
+  EXPECT_GT(open, 50000);
+  EXPECT_GT(short_path, open / 10);  // the short path is taken (on packings far more often)
+  EXPECT_LE(worst, 1e-12) << differ << " differ";
+  std::printf("open %d, of which maximal at an inside Apollonius point %d; %d differ\n", open, short_path, differ);
+}
+
 TEST(Constriction, ObtuseFacetWithOptimumOnAnEdge) {
   // Two small circles far apart on the long edge, a big one at the apex close to that edge: the
   // Apollonius circle centre falls outside the triangle.
