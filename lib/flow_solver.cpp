@@ -211,7 +211,8 @@ void FlowParams::declare(ConfigSchema& s) {
         "g = g_hr / (1 + beta 3 pi R_h^2 / (2 l a)); 0 = the paper's hydraulic-radius model alone (lib/MODEL.md 3.5)",
         0.0, 100.0);
   s.add("flow", "conductance_model", &conductance_model,
-        "throat conductance (lib/MODEL.md 3.5): hydraulic_radius = the paper's g = A_f R_h^2 / (2 mu) (with the "
+        "throat conductance (lib/MODEL.md 3.5): constriction (the default since session 15) or the paper's; "
+        "hydraulic_radius = the paper's g = A_f R_h^2 / (2 mu) (with the "
         "orifice when orifice_weight > 0, as before this key existed); orifice = the same with the Sampson orifice of "
         "weight orifice_weight (> 0 required); constriction = g = C A_f R_h^(2 w_h) r_c^(2 w_c) r_p^(2 w_p) / (2 mu), "
         "w_h = 1 - w_c - w_p, r_c the throat's constriction radius, r_p the larger inscribed radius of its two pores "

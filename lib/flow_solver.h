@@ -51,7 +51,7 @@ struct FlowParams {                        // section "flow"
   double degeneracy_jitter = 1e-9;         // x largest radius: centres moved if a lattice cannot be triangulated
   double min_throat_length = 1e-3;         // x mean radius of the facet's spheres
   double min_fluid_area_fraction = 0.01;   // x facet triangle area
-  std::string conductance_model = "hydraulic_radius";  // hydraulic_radius (the paper's) | orifice | constriction
+  std::string conductance_model = "constriction";  // constriction (session 15) | hydraulic_radius (the paper's) | orifice
   double orifice_weight = 0;               // beta of the orifice resistance in series (0 = the paper's model)
   double constriction_scale = 0.495;       // conductance_model = constriction: C
   double constriction_weight = 0.6;        // ... w_c, share of the constriction radius

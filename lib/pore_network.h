@@ -76,7 +76,7 @@ struct NetworkOptions {
   // Throat conductance model (lib/MODEL.md §3.5). hydraulic_radius applies the orifice too when
   // orifice_weight > 0 (the option's behaviour before conductance_model existed).
   enum class Conductance { hydraulic_radius, orifice, constriction };
-  Conductance conductance_model = Conductance::hydraulic_radius;
+  Conductance conductance_model = Conductance::constriction;
   double orifice_weight = 0;             // beta: Sampson orifice in series (0 = hydraulic radius alone)
   double constriction_scale = 0.495;     // C of the constriction model
   double constriction_weight = 0.6;      // w_c: exponent share of the constriction radius

@@ -361,8 +361,9 @@ RANDOM_ARRAYS_BENCH := $(ROOT)/build/bench/bench_random_arrays
 RANDOM_ARRAYS_N := $(if $(QUICK),400,2000)
 $(RANDOM_ARRAYS_BENCH): $(ROOT)/tests/bench/bench_random_arrays.cpp
 	$(MAKE) --no-print-directory -C $(ROOT) build/bench/bench_random_arrays
-# Both charts twice: the default conductance (suffix "") and with a Sampson orifice in series in
-# every throat (suffix _orifice, flow.orifice_weight = 0.3).
+# Both charts three times: the paper's hydraulic-radius conductance (suffix ""), with a Sampson
+# orifice in series in every throat (suffix _orifice, flow.orifice_weight = 0.3), and the
+# constriction model (suffix _constriction, flow.conductance_model's default since session 15).
 ORIFICE_WEIGHT := 0.3
 define conductance_rules
 $(OUT)/conductance$(1).csv: $(CONDUCTANCE_BENCH) $(ROOT)/data/stokes_sc_arrays.csv $(ROOT)/data/stokes_cubic_arrays_lbm.csv
@@ -376,6 +377,7 @@ fidelity: $(OUT)/conductance$(1).csv $(OUT)/random_arrays$(1).csv
 endef
 $(eval $(call conductance_rules,,))
 $(eval $(call conductance_rules,_orifice,--orifice $(ORIFICE_WEIGHT)))
+$(eval $(call conductance_rules,_constriction,--model constriction))
 
 # --- the flow on degenerate inputs (issue 10 item 6) -------------------------------------------------
 # Simple, body-centred and face-centred cubic lattices, spheres from 0.8 to 1.1 x touching, unmoved

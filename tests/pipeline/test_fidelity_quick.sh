@@ -175,6 +175,21 @@ if not 0.75 < float(comp[0]["ratio"]) < 1.3:
 print("random arrays: ok")
 PY
 
+# the constriction model (flow.conductance_model's default): within 10 % of the exact values on
+# every ordered array of the tables and on the random arrays from phi 0.30 (issue 10 item 4)
+python3 - "$OUT/conductance_constriction.csv" "$OUT/random_arrays_constriction.csv" <<'PY' || fail "constriction model"
+import csv, sys
+for path in sys.argv[1:]:
+    rows = list(csv.DictReader(open(path)))
+    if len(rows) < 9:
+        print("FAIL: rows", path, len(rows)); sys.exit(1)
+    for r in rows:
+        ratio, phi = float(r["ratio"]), float(r["solid_fraction"])
+        if r["status"] != "ok" or not (0.9 <= ratio <= 1.1 if phi >= 0.3 else 0.85 <= ratio <= 1.15):
+            print("FAIL:", path, r); sys.exit(1)
+print("constriction model: ok")
+PY
+
 # the degenerate-input map: every lattice runs once the triangulation may move its centres; the ones
 # refused without that name the degeneracy; nothing ran off without an error
 python3 - "$OUT/degenerate.csv" <<'PY' || fail "degenerate.csv"

@@ -322,6 +322,7 @@ TEST(Flow, OrificeInSeriesLowersEachThroatByItsRatio) {
   // the exact checks hold as they do without it, and the permeability falls.
   Packing p = dense(300, 11);
   FlowParams fp = params(1.0);
+  fp.conductance_model = "hydraulic_radius";  // the orifice is an option of the paper's model
   fp.constrictions = true;  // keeps each throat's fluid area and hydraulic radius (ThroatDetail)
   const FlowResult a = solve_flow(p.x, p.r, p.L, fp);
   fp.orifice_weight = 0.3;
@@ -384,6 +385,7 @@ TEST(Flow, ConstrictionModelMatchesItsFormulaOnABccThroat) {
   FlowParams fp = params(1.0);
   fp.solver = "cholmod";
   fp.constrictions = true;
+  fp.conductance_model = "hydraulic_radius";
   const FlowResult hr = solve_flow(p.x, p.r, p.L, fp);
   fp.conductance_model = "constriction";
   const FlowResult cn = solve_flow(p.x, p.r, p.L, fp);
@@ -413,7 +415,7 @@ TEST(Flow, ConstrictionModelMatchesItsFormulaOnABccThroat) {
   EXPECT_LE(cn.max_flux_residual, 1e-8);
 }
 
-TEST(Flow, ConstrictionModelWithinTenPercentOfStokesOnBccAndTheDefaultIsThePapers) {
+TEST(Flow, ConstrictionModelIsTheDefaultAndWithinTenPercentOfStokesOnBcc) {
   // BCC at solid fraction 0.45: lattice-Boltzmann drag K = 31.668 (data/stokes_cubic_arrays_lbm.csv),
   // k = 2 a^2 / (9 phi K). The paper's model is 1.96 x that, the constriction model within 10 %
   // (session 15: 1.012).
@@ -422,22 +424,23 @@ TEST(Flow, ConstrictionModelWithinTenPercentOfStokesOnBccAndTheDefaultIsThePaper
   const Packing p = bcc(3, s, a);
   FlowParams fp = params(1.0);
   fp.solver = "cholmod";
-  const double k_default = solve_flow(p.x, p.r, p.L, fp).permeability;
-  fp.conductance_model = "constriction";
+  EXPECT_EQ(fp.conductance_model, "constriction");  // the default since session 15
+  EXPECT_EQ(FlowParams().network_options().conductance_model, NetworkOptions().conductance_model);
   const double k_cn = solve_flow(p.x, p.r, p.L, fp).permeability;
-  EXPECT_GT(k_default / k_exact, 1.8);
+  fp.conductance_model = "hydraulic_radius";
+  const double k_paper = solve_flow(p.x, p.r, p.L, fp).permeability;
+  EXPECT_GT(k_paper / k_exact, 1.8);
   EXPECT_NEAR(k_cn / k_exact, 1.0, 0.1);
 }
 
-TEST(Flow, DefaultConductanceIsBitwiseTheHydraulicRadiusModel) {
-  // The default (flow.conductance_model = hydraulic_radius, orifice_weight 0) is the paper's
-  // g = kappa A_f R_h^2 / (2 mu), to the bit; naming the model changes nothing, nor does orifice = the
-  // hydraulic_radius model with the same beta.
+TEST(Flow, HydraulicRadiusModelIsBitwiseThePapers) {
+  // flow.conductance_model = hydraulic_radius (orifice_weight 0) is the paper's
+  // g = kappa A_f R_h^2 / (2 mu), to the bit; orifice is the hydraulic_radius model with the same beta.
   Packing p = dense(300, 11);
   FlowParams fp = params(1.0);
   fp.constrictions = true;
   fp.permeability_factor = 1.7;
-  EXPECT_EQ(fp.conductance_model, "hydraulic_radius");
+  fp.conductance_model = "hydraulic_radius";
   const FlowResult a = solve_flow(p.x, p.r, p.L, fp);
   const double cf = fp.permeability_factor / (2.0 * fp.viscosity);
   for (size_t t = 0; t < a.net.throats.size(); ++t) {
