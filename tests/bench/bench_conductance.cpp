@@ -114,18 +114,7 @@ int main(int argc, char** argv) {
           c.jitter = jitter;
           std::vector<Vec3> x;
           std::vector<double> rad;
-          std::mt19937_64 rng(7);
-          std::uniform_real_distribution<double> u(-1e-6 * step, 1e-6 * step);
-          for (int i = 0; i < cells; ++i)
-            for (int j = 0; j < cells; ++j)
-              for (int k = 0; k < cells; ++k)
-                for (const Vec3& b : basis) {
-                  Vec3 p((i + b[0]) * step, (j + b[1]) * step, (k + b[2]) * step);
-                  if (jitter) p += Vec3(u(rng), u(rng), u(rng));
-                  x.push_back(p);
-                  // touching spheres overlap by the jitter at most; shrink them by it so they only touch
-                  rad.push_back(jitter ? c.a - 4e-6 * step : c.a);
-                }
+          cubic_array(basis, cells, step, c.a, jitter, x, rad);
           FlowParams fp;
           fp.gradient = 1;
           fp.solver = "cholmod";

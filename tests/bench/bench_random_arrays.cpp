@@ -36,6 +36,7 @@
 #include "errors.h"
 #include "flow_solver.h"
 #include "plot.h"
+#include "random_arrays.h"
 #include "stage_compress.h"
 #include "stage_pack.h"
 #include "tool.h"
@@ -102,33 +103,12 @@ int main(int argc, char** argv) {
                    r.k_pfv / r.k_fit, r.seconds);
       rows.push_back(r);
     };
-    PackParams pp;
-    pp.count = n;
-    pp.seed = seed;
-    pp.psd = psd;
-    pp.max_attempts = 1000000;
-    DemParams dem;
-    for (double sf : {0.10, 0.20, 0.30, 0.35}) {
-      pp.solid_fraction = sf;
+    random_arrays(n, seed, psd, {0.10, 0.20, 0.30, 0.35}, [&](const std::string& kind, double setting, const State& s) {
       Row r;
-      r.kind = "rsa";
-      r.setting = sf;
-      measure(r, run_pack(pp, dem.density));
-    }
-    pp.solid_fraction = 0.3;
-    const State loose = run_pack(pp, dem.density);
-    ServoParams servo;
-    CompressParams cp;
-    cp.compaction_moments = false;
-    for (double cf : {0.0, 5.0, 10.0, 20.0, 30.0}) {
-      State s = loose;
-      cp.compaction_friction = cf;
-      run_compress(s, dem, servo, cp, 1);
-      Row r;
-      r.kind = "compressed";
-      r.setting = cf;
+      r.kind = kind;
+      r.setting = setting;
       measure(r, s);
-    }
+    });
     std::filesystem::remove(psd);
     std::ostringstream o;
     o.precision(10);

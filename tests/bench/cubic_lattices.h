@@ -3,6 +3,7 @@
 // boundary, and the radius at which nearest neighbours touch.
 #pragma once
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,24 @@ inline const CubicLattice& cubic_lattice(const std::string& name, const std::str
   for (const CubicLattice& l : cubic_lattices())
     if (l.name == name) return l;
   throw InputError(origin + ": arrangement must be sc, bcc or fcc, not '" + name + "'");
+}
+
+// cells^3 cubic cells of `step` (m) with the basis's spheres of radius a; jitter: every centre
+// moved at random (seed 7) by up to 1e-6 of the step, and every radius shrunk by 4e-6 of the step
+// so that touching spheres only touch (the same array without the lattice's degeneracy).
+inline void cubic_array(const std::vector<Vec3>& basis, int cells, double step, double a, bool jitter,
+                        std::vector<Vec3>& x, std::vector<double>& r) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1e-6 * step, 1e-6 * step);
+  for (int i = 0; i < cells; ++i)
+    for (int j = 0; j < cells; ++j)
+      for (int k = 0; k < cells; ++k)
+        for (const Vec3& b : basis) {
+          Vec3 p((i + b[0]) * step, (j + b[1]) * step, (k + b[2]) * step);
+          if (jitter) p += Vec3(u(rng), u(rng), u(rng));
+          x.push_back(p);
+          r.push_back(jitter ? a - 4e-6 * step : a);
+        }
 }
 
 }  // namespace suff

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "cubic_lattices.h"
+#include "random_arrays.h"
 #include "dem.h"
 #include "errors.h"
 #include "flow_solver.h"
@@ -103,17 +104,7 @@ std::vector<Case> lattice_cases() {
       c.phi = row.phi;
       const double a = step * std::cbrt(3 * c.phi / (4 * M_PI * basis.size()));
       c.k_exact = 2 * a * a / (9 * c.phi * row.K);
-      std::mt19937_64 rng(7);
-      std::uniform_real_distribution<double> u(-1e-6 * step, 1e-6 * step);
-      for (int i = 0; i < cells; ++i)
-        for (int j = 0; j < cells; ++j)
-          for (int k = 0; k < cells; ++k)
-            for (const Vec3& b : basis) {
-              Vec3 p((i + b[0]) * step, (j + b[1]) * step, (k + b[2]) * step);
-              if (jitter) p += Vec3(u(rng), u(rng), u(rng));
-              c.x.push_back(p);
-              c.r.push_back(jitter ? a - 4e-6 * step : a);
-            }
+      cubic_array(basis, cells, step, a, jitter, c.x, c.r);
       c.L = Vec3(cells * step, cells * step, cells * step);
       out.push_back(c);
     }
@@ -203,32 +194,13 @@ int main(int argc, char** argv) {
         std::ofstream f(psd);
         f << "diameter_m,passing\n" << d << ",0\n" << d * (1 + 1e-9) << ",1\n";
       }
-      PackParams pp;
-      pp.count = n;
-      pp.seed = seed;
-      pp.psd = psd;
-      pp.max_attempts = 1000000;
-      DemParams dem;
-      for (double sf : {0.30, 0.35}) {
-        pp.solid_fraction = sf;
+      random_arrays(n, seed, psd, {0.30, 0.35}, [&](const std::string& kind, double setting, const State& s) {
         char b[64];
-        std::snprintf(b, sizeof b, "/rsa_%.2f_s%lld.txt", sf, (long long)seed);
-        save(dir + b, run_pack(pp, dem.density));
-      }
-      pp.solid_fraction = 0.3;
-      const State loose = run_pack(pp, dem.density);
-      ServoParams servo;
-      CompressParams cp;
-      cp.compaction_moments = false;
-      for (double cf : {0.0, 5.0, 10.0, 20.0, 30.0}) {
-        State s = loose;
-        cp.compaction_friction = cf;
-        run_compress(s, dem, servo, cp, 1);
-        char b[64];
-        std::snprintf(b, sizeof b, "/comp_%02.0f_s%lld.txt", cf, (long long)seed);
+        if (kind == "rsa") std::snprintf(b, sizeof b, "/rsa_%.2f_s%lld.txt", setting, (long long)seed);
+        else std::snprintf(b, sizeof b, "/comp_%02.0f_s%lld.txt", setting, (long long)seed);
         save(dir + b, s);
         std::fprintf(stderr, "%s\n", b);
-      }
+      });
       return 0;
     }
     if (mode == "h5") {  // explore_conductance h5 STATE.h5: both models on a saved (polydisperse) state
