@@ -41,6 +41,12 @@ std::string value_of(const std::string& path, const std::string& key) {
     const State s = read_state_observables(path);
     if (key == "unbalanced_force") {
       o << s.unbalanced_force;
+    } else if (key == "eroded_mass_step_over_M0") {  // the last extraction's eroded mass over M0
+      auto m = s.scalars.find("eroded_mass_step"), m0 = s.scalars.find("fines_mass_initial");
+      if (m == s.scalars.end() || m0 == s.scalars.end() || !(m0->second > 0))
+        throw InputError(path + ": eroded_mass_step_over_M0 needs /observables/eroded_mass_step and a positive "
+                         "/observables/fines_mass_initial (a transport output)");
+      o << m->second / m0->second;
     } else {
       auto it = s.scalars.find(key);
       if (it == s.scalars.end()) throw InputError(path + ": no observable /observables/" + key);
@@ -231,7 +237,7 @@ void run_detach_margin(const AnalyseJob& j) {
 
 AnalyseModule module_value() {
   return {"value", "print one scalar observable (analyse.key) of one state, or porosity, unbalanced_force, "
-                   "particles, contacts, eroded_total",
+                   "particles, contacts, eroded_total, eroded_mass_step_over_M0 (of a transport output)",
           {}, run_value};
 }
 

@@ -40,6 +40,12 @@ TRANSPORT_SET ?=
 # $(EXP)/experiment.mk or on the command line. The default is the paper's schedule up to i = 3:
 # steps of 0.05 below 0.2, of 0.2 up to 3 (data/paper/experiment.mk continues with steps of 0.5 to 5).
 MAX_REPETITIONS ?= 10
+# STOP_FRACTION f > 0 also ends a gradient's repetitions at an extraction that erodes at most f M0
+# (M0 the initial mass of fines): the paper's "until no particle erodes" counts particles, so a
+# larger sample, in which some particle nearly always goes, runs more extractions per gradient for
+# the same eroded mass per extraction (10,000 particles: 10 at nearly every gradient, 2,000: 1-5;
+# data/paper/calibration.md, session 15). 0 (default) = the paper's rule alone.
+STOP_FRACTION ?= 0
 -include $(EXP)/experiment.mk
 GRADIENTS ?= 0.05 0.10 0.15 0.20 0.40 0.60 0.80 1.00 1.20 1.40 1.60 1.80 2.00 2.20 2.40 2.60 2.80 3.00
 ifeq ($(strip $(GRADIENTS)),)
@@ -54,6 +60,7 @@ suffusion: $(OUT)/summary.csv
 print-schedule:
 	@echo "gradients: $(GRADIENTS)"
 	@echo "max repetitions per gradient: $(MAX_REPETITIONS)"
+	@echo "stop fraction of M0 per extraction: $(STOP_FRACTION)"
 
 compress: $(OUT)/compress.h5
 
@@ -84,7 +91,11 @@ $(OUT)/g$(1)/final.h5: $(call prev_final,$(1)) $(CONFIG) $(BIN)/flow $(BIN)/deta
 	  if [ -n "$(DRY)" ]; then echo "# then: repeat at i = $(1) while an extraction erodes something (at most $(MAX_REPETITIONS) times), then $$@"; break; fi; \
 	  n=$$$$($(BIN)/analyse --in $(OUT)/g$(1)/x$$$${rr}_transport.h5 --out - --quiet --set analyse.what=value --set analyse.key=eroded_count_step); \
 	  echo "i = $(1), repetition $$$$r: eroded $$$$n particles"; \
-	  if [ "$$$$n" = 0 ] || [ $$$$r -ge $(MAX_REPETITIONS) ]; then cp $(OUT)/g$(1)/x$$$${rr}_relax.h5 $$@.tmp.$$$$$$$$ && mv $$@.tmp.$$$$$$$$ $$@; break; fi; \
+	  small=; $(if $(filter-out 0 0.0,$(STOP_FRACTION)),f=$$$$($(BIN)/analyse --in $(OUT)/g$(1)/x$$$${rr}_transport.h5 --out - --quiet \
+	    --set analyse.what=value --set analyse.key=eroded_mass_step_over_M0) && \
+	  if [ "$$$$(printf '%s\n%s\n' "$$$$f" "$(STOP_FRACTION)" | sort -g | head -n 1)" = "$$$$f" ]; then small=1; \
+	    echo "i = $(1) repetition $$$$r: eroded $$$$f of M0 (at most STOP_FRACTION = $(STOP_FRACTION))"; fi;) \
+	  if [ "$$$$n" = 0 ] || [ -n "$$$$small" ] || [ $$$$r -ge $(MAX_REPETITIONS) ]; then cp $(OUT)/g$(1)/x$$$${rr}_relax.h5 $$@.tmp.$$$$$$$$ && mv $$@.tmp.$$$$$$$$ $$@; break; fi; \
 	  r=$$$$((r+1)); \
 	done
 

@@ -112,4 +112,24 @@ $R > /dev/null || fail "report.mk failed after a killed report"
 now=$(cd "$WORK/out/report" && ls *.png | sort)
 [ "$now" = "$plots" ] || fail "the plots of the killed report were not all remade: $(diff <(echo "$plots") <(echo "$now"))"
 left=$(find "$WORK/out" -name "*.tmp*"); [ -z "$left" ] || fail "temporary files left by the killed report: $left"
-echo "tiny pipeline: $rows extractions, $ne eroded, invariants hold, report complete"
+
+# STOP_FRACTION: an extraction that erodes at most that fraction of M0 ends its gradient. With the
+# whole of M0 every gradient stops at its first extraction; the fraction analyse reports is the
+# step's eroded mass over the initial fines mass, read here from the file itself.
+$M OUT=$WORK/stop STOP_FRACTION=1 suffusion > "$WORK/stop.log" 2>&1 || { tail -20 "$WORK/stop.log"; fail "STOP_FRACTION=1 run failed"; }
+for g in 0.50 1.50; do
+  reps=$(ls "$WORK/stop/g$g"/x*_relax.h5 | wc -l)
+  [ "$reps" = 1 ] || fail "STOP_FRACTION=1: gradient $g ran $reps extractions"
+done
+t=$WORK/stop/g0.50/x01_transport.h5
+f=$(value "$t" eroded_mass_step_over_M0)
+python3 - "$t" "$f" <<'PY' || fail "eroded_mass_step_over_M0 is not the step's eroded mass over M0"
+import sys
+sys.path.insert(0, "tests/pipeline")
+from report_check import h5
+m = h5(sys.argv[1], "/observables/eroded_mass_step/value")[-1]
+m0 = h5(sys.argv[1], "/observables/fines_mass_initial/value")[-1]
+assert m > 0 and abs(float(sys.argv[2]) - m / m0) <= 1e-12 * m / m0, (sys.argv[2], m, m0)
+PY
+grep -q "at most STOP_FRACTION = 1)" "$WORK/stop.log" || fail "the stop was not reported"
+echo "tiny pipeline: $rows extractions, $ne eroded, invariants hold, report complete; STOP_FRACTION stops"
