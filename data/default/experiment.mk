@@ -9,6 +9,11 @@
 GRADIENTS := 0.05 0.10 0.15 0.20 0.40 0.60 0.80 1.00 1.20 1.40 1.60 1.80 2.00 2.20 2.40 2.60 2.80 3.00 \
   3.50 4.00 4.50 5.00
 MAX_REPETITIONS := 10
+# An extraction that erodes at most 0.1 % of M0 (about two average fines of this 2,000-particle
+# sample) also ends its gradient: the paper's "until nothing erodes" alone lets the number of
+# extractions grow with the sample (pipelines/suffusion.mk, STOP_FRACTION; session 15: onsets 0.6,
+# 0.8, 1.0 with it against 0.4, 0.6, 0.8 without, every seed collapsing by i = 5 in both).
+STOP_FRACTION := 0.001
 SEEDS := 1 2 3
 TRIAXIAL_GRADIENTS := 1.00 5.00
 FIG3_GRADIENT := 1.0
