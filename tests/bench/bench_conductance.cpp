@@ -43,15 +43,6 @@ using namespace suff;
 
 namespace {
 
-std::string read_without_comments(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw InputError(path + ": cannot read");
-  std::string line, out;
-  while (std::getline(f, line))
-    if (!line.empty() && line[0] != '#') out += line + "\n";
-  return out;
-}
-
 struct Case {
   std::string lattice;
   double phi, K, a, k_exact, k_pfv = 0, seconds = 0;
@@ -96,21 +87,17 @@ int main(int argc, char** argv) {
     std::vector<Case> cases;
     std::vector<std::string> lattices;  // in order of appearance
     for (size_t ti = 0; ti < tables.size(); ++ti) {
-      const std::string& table = tables[ti];
-      const CsvTable t = CsvTable::parse(read_without_comments(table), table);
-      for (size_t r = 0; r < t.rows(); ++r) {
-        if (t.has("status") && t.text(r, "status") != "ok") continue;
-        const std::string lattice = t.has("arrangement") ? t.text(r, "arrangement") : "sc";
-        if (!only[ti].empty() && only[ti].find("," + lattice + ",") == std::string::npos) continue;
-        const std::vector<Vec3>& basis = cubic_lattice(lattice, table).basis;
+      for (const CubicDragRow& row : read_cubic_drag_table(tables[ti], only[ti])) {
+        const std::string& lattice = row.lattice;
+        const std::vector<Vec3>& basis = cubic_lattice(lattice, tables[ti]).basis;
         if (std::find(lattices.begin(), lattices.end(), lattice) == lattices.end()) lattices.push_back(lattice);
         for (bool jitter : {false, true}) {
           Case c;
           c.lattice = lattice;
-          c.phi = t.number(r, "solid_fraction");
-          c.K = t.number(r, "K");
-          c.a = step * std::cbrt(3 * c.phi / (4 * M_PI * basis.size()));
-          c.k_exact = 2 * c.a * c.a / (9 * c.phi * c.K);
+          c.phi = row.solid_fraction;
+          c.K = row.K;
+          c.a = cubic_array_radius(step, c.phi, basis.size());
+          c.k_exact = cubic_array_permeability(c.a, c.phi, c.K);
           c.jitter = jitter;
           std::vector<Vec3> x;
           std::vector<double> rad;

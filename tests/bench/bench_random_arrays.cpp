@@ -45,7 +45,6 @@ using namespace suff;
 
 namespace {
 
-double vdh_drag(double phi) { return 10 * phi / ((1 - phi) * (1 - phi)) + (1 - phi) * (1 - phi) * (1 + 1.5 * std::sqrt(phi)); }
 
 struct Row {
   std::string kind;
@@ -79,15 +78,13 @@ int main(int argc, char** argv) {
   const double d = 1e-3;  // sphere diameter (m)
   const std::string psd =
       (std::filesystem::temp_directory_path() / ("suff_mono_psd_" + std::to_string(::getpid()) + ".csv")).string();
-  {
-    std::ofstream f(psd);
-    f << "diameter_m,passing\n" << d << ",0\n" << d * (1 + 1e-9) << ",1\n";  // one diameter, to 1e-9
-  }
+  write_monosized_psd(psd, d);  // one diameter, to 1e-9
+
   try {
     std::vector<Row> rows;
     auto measure = [&](Row r, const State& s) {
       r.phi = 1 - s.compute_porosity();
-      r.k_fit = (1 - r.phi) * d * d / (18 * r.phi * vdh_drag(r.phi));
+      r.k_fit = vdh_permeability(r.phi, d);
       FlowParams fp;
       fp.gradient = 1;
       fp.orifice_weight = orifice;

@@ -3,10 +3,12 @@
 // boundary, and the radius at which nearest neighbours touch.
 #pragma once
 #include <cmath>
+#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "csv_table.h"
 #include "errors.h"
 #include "vec3.h"
 
@@ -33,6 +35,41 @@ inline const CubicLattice& cubic_lattice(const std::string& name, const std::str
     if (l.name == name) return l;
   throw InputError(origin + ": arrangement must be sc, bcc or fcc, not '" + name + "'");
 }
+
+// One row of a table of exact Stokes drags of cubic arrays (data/stokes_sc_arrays.csv,
+// data/stokes_cubic_arrays_lbm.csv): F = 6 pi mu a K U per sphere, U superficial.
+struct CubicDragRow {
+  std::string lattice;  // sc, bcc or fcc (a table without the column `arrangement`: sc)
+  double solid_fraction, K;
+};
+
+// The rows of such a table, '#' comment lines skipped, rows whose `status` is not "ok" skipped;
+// only: the arrangements kept, as ",bcc,fcc," ("" = all).
+inline std::vector<CubicDragRow> read_cubic_drag_table(const std::string& path, const std::string& only = "") {
+  std::ifstream f(path);
+  if (!f) throw InputError(path + ": cannot read");
+  std::string line, text;
+  while (std::getline(f, line))
+    if (!line.empty() && line[0] != '#') text += line + "\n";
+  const CsvTable t = CsvTable::parse(text, path);
+  std::vector<CubicDragRow> rows;
+  for (size_t r = 0; r < t.rows(); ++r) {
+    if (t.has("status") && t.text(r, "status") != "ok") continue;
+    const std::string lattice = t.has("arrangement") ? t.text(r, "arrangement") : "sc";
+    if (!only.empty() && only.find("," + lattice + ",") == std::string::npos) continue;
+    cubic_lattice(lattice, path);  // an unknown arrangement is an error naming the table
+    rows.push_back({lattice, t.number(r, "solid_fraction"), t.number(r, "K")});
+  }
+  return rows;
+}
+
+// Sphere radius of a cubic array of `spheres_per_cell` spheres per cell of `step` at solid fraction phi.
+inline double cubic_array_radius(double step, double phi, size_t spheres_per_cell) {
+  return step * std::cbrt(3 * phi / (4 * M_PI * spheres_per_cell));
+}
+
+// Its permeability from the drag coefficient K: k = 2 a^2 / (9 phi K).
+inline double cubic_array_permeability(double a, double phi, double K) { return 2 * a * a / (9 * phi * K); }
 
 // cells^3 cubic cells of `step` (m) with the basis's spheres of radius a; jitter: every centre
 // moved at random (seed 7) by up to 1e-6 of the step, and every radius shrunk by 4e-6 of the step

@@ -1,7 +1,7 @@
 // The fitting tool of the constriction conductance model (session 15; lib/MODEL.md §3.5): builds the
 // pore networks of the cubic lattices of tests/bench/bench_conductance.cpp (SC, BCC, FCC, 3 x 3 x 3 cells,
-// exact and with centres moved by 1e-6; Zick & Homsy's and our LBM drag, hard-coded below) and of
-// random arrays saved by `gen`, once, and re-solves them (CHOLMOD) for candidate conductance formulas
+// exact and with centres moved by 1e-6; the drags of Zick & Homsy and of our LBM read from data/, so it
+// runs from the project root) and of random arrays saved by `gen`, once, and re-solves them (CHOLMOD) for candidate conductance formulas
 // of each throat's geometry, printing k_PFV / k_exact per case or per group. Scratch models, not the
 // library's: the library's constriction model is "gen C 1.5 0.3 4" here (R_h^2 (r_c / R_h)^1.5
 // (r_p,max / r_c)^0.3 = R_h^0.5 r_c^1.2 r_p^0.3).
@@ -54,7 +54,6 @@ struct Case {
   Vec3 L;
 };
 
-double vdh_drag(double phi) { return 10 * phi / ((1 - phi) * (1 - phi)) + (1 - phi) * (1 - phi) * (1 + 1.5 * std::sqrt(phi)); }
 
 void save(const std::string& path, const State& s) {
   std::ofstream f(path);
@@ -78,32 +77,30 @@ Case load(const std::string& path, const std::string& name) {
     vs += 4.0 / 3.0 * M_PI * r * r * r;
   }
   c.phi = vs / (c.L[0] * c.L[1] * c.L[2]);
-  const double dd = 2 * c.r[0];
-  c.k_exact = (1 - c.phi) * dd * dd / (18 * c.phi * vdh_drag(c.phi));
+  c.k_exact = vdh_permeability(c.phi, 2 * c.r[0]);
   return c;
 }
 
+// The cubic arrays of the fit: Zick & Homsy's SC from phi 0.34 and our LBM BCC and FCC (the tables
+// of bench_conductance), 3 x 3 x 3 cells, exact and jittered.
 std::vector<Case> lattice_cases() {
-  struct Row {
-    const char* lat;
-    double phi, K;
-  };
-  const Row rows[] = {{"sc", 0.343, 15.4},    {"sc", 0.45, 28.1},     {"sc", 0.5236, 42.1},   {"bcc", 0.35, 17.002},
-                      {"bcc", 0.45, 31.668},  {"bcc", 0.55, 62.049},  {"bcc", 0.6802, 162.54}, {"fcc", 0.35, 17.371},
-                      {"fcc", 0.45, 33.527},  {"fcc", 0.55, 70.226},  {"fcc", 0.65, 169.71},  {"fcc", 0.7405, 432.8}};
+  std::vector<CubicDragRow> rows;
+  for (const CubicDragRow& r : read_cubic_drag_table("data/stokes_sc_arrays.csv"))
+    if (r.solid_fraction >= 0.34) rows.push_back(r);
+  for (const CubicDragRow& r : read_cubic_drag_table("data/stokes_cubic_arrays_lbm.csv", ",bcc,fcc,")) rows.push_back(r);
   std::vector<Case> out;
   const double step = 1e-3;
   const int cells = 3;
-  for (const Row& row : rows)
+  for (const CubicDragRow& row : rows)
     for (bool jitter : {false, true}) {
-      const auto& basis = cubic_lattice(row.lat, "x").basis;
+      const auto& basis = cubic_lattice(row.lattice, "lattice_cases").basis;
       Case c;
       char buf[64];
-      std::snprintf(buf, sizeof buf, "%s%s_%.4f", row.lat, jitter ? "J" : "L", row.phi);
+      std::snprintf(buf, sizeof buf, "%s%s_%.4f", row.lattice.c_str(), jitter ? "J" : "L", row.solid_fraction);
       c.name = buf;
-      c.phi = row.phi;
-      const double a = step * std::cbrt(3 * c.phi / (4 * M_PI * basis.size()));
-      c.k_exact = 2 * a * a / (9 * c.phi * row.K);
+      c.phi = row.solid_fraction;
+      const double a = cubic_array_radius(step, c.phi, basis.size());
+      c.k_exact = cubic_array_permeability(a, c.phi, row.K);
       cubic_array(basis, cells, step, a, jitter, c.x, c.r);
       c.L = Vec3(cells * step, cells * step, cells * step);
       out.push_back(c);
@@ -190,10 +187,7 @@ int main(int argc, char** argv) {
       std::filesystem::create_directories(dir);
       const double d = 1e-3;
       const std::string psd = dir + "/psd.csv";
-      {
-        std::ofstream f(psd);
-        f << "diameter_m,passing\n" << d << ",0\n" << d * (1 + 1e-9) << ",1\n";
-      }
+      write_monosized_psd(psd, d);
       random_arrays(n, seed, psd, {0.30, 0.35}, [&](const std::string& kind, double setting, const State& s) {
         char b[64];
         if (kind == "rsa") std::snprintf(b, sizeof b, "/rsa_%.2f_s%lld.txt", setting, (long long)seed);
@@ -363,8 +357,8 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
-  } catch (const Error& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+  } catch (const std::exception& e) {  // ours, and a missing DIR (std::filesystem)
+    std::fprintf(stderr, "explore_conductance: %s\n", e.what());
     return 1;
   }
   return 2;

@@ -3,17 +3,34 @@
 // 0.3 compressed to the servo's goal at contact frictions of 0, 5, 10, 20 and 30 degrees, moments
 // off during compaction (touching spheres at phi 0.56-0.64).
 #pragma once
+#include <cmath>
 #include <cstdint>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "dem.h"
+#include "errors.h"
 #include "stage_compress.h"
 #include "stage_pack.h"
 #include "state.h"
 
 namespace suff {
+
+// The lattice-Boltzmann fit of van der Hoef, Beetstra & Kuipers (2005) for random arrays of equal
+// spheres: the drag F(phi), and the permeability k = (1 - phi) d^2 / (18 phi F) it gives.
+inline double vdh_drag(double phi) {
+  return 10 * phi / ((1 - phi) * (1 - phi)) + (1 - phi) * (1 - phi) * (1 + 1.5 * std::sqrt(phi));
+}
+inline double vdh_permeability(double phi, double d) { return (1 - phi) * d * d / (18 * phi * vdh_drag(phi)); }
+
+// A PSD file of one diameter d (to 1e-9), for run_pack.
+inline void write_monosized_psd(const std::string& path, double d) {
+  std::ofstream f(path);
+  f << "diameter_m,passing\n" << d << ",0\n" << d * (1 + 1e-9) << ",1\n";
+  if (!f) throw InputError(path + ": cannot write");
+}
 
 // each(kind, setting, state): kind "rsa" with its solid fraction, or "compressed" with its friction.
 inline void random_arrays(int64_t n, int64_t seed, const std::string& psd, const std::vector<double>& rsa_fractions,
