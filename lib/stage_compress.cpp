@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <string>
 
 #include "errors.h"
 #include "progress.h"
@@ -50,10 +49,8 @@ int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_ever
       std::snprintf(msg, sizeof msg,
                     "%s: no equilibrium: the unbalanced force stalled at %.3e (goal %.1e; not halved since "
                     "%.3e, %lld cycles ago, servo.stall_cycles) after %lld cycles; the time step may be too "
-                    "large for the goal (reduce %s) or the sample keeps flowing",
-                    stage, unb, sp.unbalanced_tolerance, mark, (long long)(done - mark_at), (long long)done,
-                    std::string(stage) == "relax" ? "relax.timestep_safety or dem.timestep_safety"
-                                                   : "dem.timestep_safety");
+                    "large for the goal (reduce dem.timestep_safety) or the sample keeps flowing",
+                    stage, unb, sp.unbalanced_tolerance, mark, (long long)(done - mark_at), (long long)done);
       throw RuntimeFailure(msg);
     }
   }

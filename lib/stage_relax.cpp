@@ -71,7 +71,8 @@ int64_t run_relax(State& s, const DemParams& dem, const ServoParams& servo, cons
     cycles = equilibrate_or_fail(e, p.max_cycles, p.check_every, "relax");
   } catch (const RuntimeFailure& f) {
     if (!(p.timestep_safety > 0)) throw;
-    // a blow-up message names dem.timestep_safety; here the factor in use is relax's own
+    // the equilibrium search and the DEM checks (stall, blow-up) name dem.timestep_safety; here the
+    // factor in use is relax's own
     throw RuntimeFailure(std::string(f.what()) + " [relax runs at relax.timestep_safety = " +
                          dem_detail::fmt(p.timestep_safety) + " in place of dem.timestep_safety]");
   }
