@@ -14,6 +14,7 @@
 #include "analyse_registry.h"
 #include "analysis.h"
 #include "errors.h"
+#include "report_diagnosis.h"
 #include "report_markdown.h"
 #include "report_seeds.h"
 #include "report_targets.h"
@@ -126,6 +127,25 @@ std::pair<std::vector<std::string>, std::string> micro_states(const RunFiles& f)
   return {states, labels};
 }
 
+// The diagnosis of the failing rows (lib/report_diagnosis.h) from run A's tables: strength.csv,
+// summary.csv, Fig. 14's coordination table, every test's curve and NE's fines share of the solid.
+DiagnosisInputs diagnosis_inputs(const RunFiles& f) {
+  DiagnosisInputs in{CsvTable::read(f.TX + "/strength.csv"), CsvTable::read(f.run + "/summary.csv"), std::nullopt, {}, 0};
+  if (is_file(f.R + "/micro_coordination.csv")) in.coordination = CsvTable::read(f.R + "/micro_coordination.csv");
+  for (const auto& t : triaxial_tests(f)) {
+    const double k = secant_stiffness(CsvTable::read(f.TX + "/" + t + "/triaxial.csv"), 0.005);
+    double g = 0;
+    if (t == "compress") in.stiffness.emplace_back("NE", k);
+    else if (t.rfind("ls", 0) == 0) in.stiffness.emplace_back("LS", k);
+    else if (t.size() > 1 && t[0] == 'g' && parse_number(t.substr(1), g)) in.stiffness.emplace_back("i = " + t.substr(1), k);
+  }
+  const State ne = read_sample(f.run + "/compress.h5");
+  double solid = 0;
+  for (double m : ne.particles.mass) solid += m;
+  in.fines_share = fines_mass(ne) / solid;
+  return in;
+}
+
 // The tables the report reads, made by the other modules (and fig5, fig15 from the run's tables).
 void make_tables(const AnalyseJob& j, const RunFiles& f) {
   fs::create_directories(f.R);
@@ -164,6 +184,8 @@ void make_tables(const AnalyseJob& j, const RunFiles& f) {
     if (!std::isnan(s)) k << t << "," << fmt_g(s / 1e6) << "\n";
   }
   j.write("<run>/report/fig15_stiffness.csv", f.R + "/fig15_stiffness.csv", k.str());
+  const std::string d = diagnosis_csv(diagnose(diagnosis_inputs(f)));
+  j.write("<run>/report/diagnosis.csv", f.R + "/diagnosis.csv", d.substr(d.find('\n') + 1));
 }
 
 // The numbers the text uses, read by column name from the tables and from the states.
@@ -542,6 +564,10 @@ void run_report(const AnalyseJob& j) {
   sec_micro(o, f);
   sec_seeds(o, f, seeds_table, stats);
   sec_targets(o, targets);
+  if (f.have_tx) {
+    const DiagnosisInputs in = diagnosis_inputs(f);
+    o << diagnosis_markdown(diagnose(in), in);
+  }
   sec_differ(o, f, n);
   write_text_atomic(j.out, o.str());
 }
@@ -571,7 +597,9 @@ AnalyseModule module_report() {
            {"<run>/report/fig5.csv",
             {"gradient", "repetition", "Md_over_M0", "Me_step_over_M0", "Mea_step_over_M0", "eroded_count"},
             "the extractions at the gradient nearest to 1.2"},
-           {"<run>/report/fig15_stiffness.csv", {"label", "secant_stiffness_at_0.5pct_MPa"}, "one row per triaxial test"}},
+           {"<run>/report/fig15_stiffness.csv", {"label", "secant_stiffness_at_0.5pct_MPa"}, "one row per triaxial test"},
+           {"<run>/report/diagnosis.csv", diagnosis_columns(),
+            "run A's triaxial samples: NE, the eroded ones by gradient, LS (lib/report_diagnosis.h)"}},
           run_report};
 }
 

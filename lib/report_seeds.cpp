@@ -65,6 +65,12 @@ double onset_gradient(const CsvTable& t) {
   return kNaN;
 }
 
+double first_gradient_strained(const CsvTable& t, double strain) {
+  for (size_t r : gradient_ends(t))
+    if (t.number(r, "volumetric_strain") > strain) return t.number(r, "gradient");
+  return kNaN;
+}
+
 double eroded_at_most_gradient_one(const CsvTable& t) {
   double v = kNaN;
   for (size_t r = 0; r < t.rows(); ++r)

@@ -37,6 +37,8 @@ std::string seed_stats_csv(const CsvTable& seeds);
 // --- the quantities, from the named columns of summary.csv / strength.csv --------------------------
 // First gradient whose last extraction row has Mea_cum_over_M0 > kActiveOnset; NaN if none.
 double onset_gradient(const CsvTable& summary);
+// First gradient whose last extraction row has volumetric_strain > `strain`; NaN if none.
+double first_gradient_strained(const CsvTable& summary, double strain);
 // Me_cum_over_M0 of the last row with gradient <= 1; NaN if none.
 double eroded_at_most_gradient_one(const CsvTable& summary);
 // Largest volumetric_strain over the rows with Mea_cum_over_M0 < kActiveOnset; NaN if none.

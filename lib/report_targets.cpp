@@ -73,7 +73,7 @@ TargetRow large_strain_row(const TargetInputs& in) {
   const std::string q = "large-strain q/p of every sample", paper = "1.2", tol = "± 0.05 (every sample)";
   if (v.empty()) return {q, paper, tol, kNotRun, kNotRun};
   const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-  const bool ok = *lo >= 1.15 - 1e-12 && *hi <= 1.25 + 1e-12;
+  const bool ok = *lo >= kPaperLargeStrainRatio - 0.05 - 1e-12 && *hi <= kPaperLargeStrainRatio + 0.05 + 1e-12;
   return {q, paper, tol, fmt(*lo) + " – " + fmt(*hi) + " (" + std::to_string(v.size()) + " samples)", ok ? "pass" : "fail"};
 }
 
@@ -184,15 +184,15 @@ std::vector<TargetRow> evaluate_targets(const TargetInputs& in) {
   v.push_back(seed_row(in, "rattlers, share of the fines' mass at the isotropic state", "38 %", "± 5 %",
                        "rattler_fines_mass_share", 100, " %", within(0.38, 0.05)));
   v.push_back(seed_row(in, "M_e/M0 at i ≤ 1 (mostly rattlers)", "≥ 25 %", "≥ 25 %", "Me_cum_over_M0_at_i_le_1", 100, " %",
-                       [](double x) { return x >= 0.25; }));
+                       [](double x) { return x >= kPaperErodedAtOne; }));
   v.push_back(onset_row(in));
   v.push_back(strain_before_onset_row(in));
   const MeanSd last = seed_column(in, "final_gradient");
   v.push_back(seed_row(in, "ε_v at the end of the schedule (i = 5; this run's last i = " + fmt(last.mean) + ")",
                        "14-15 %", "≥ 10 %", "final_volumetric_strain", 100, " %", [](double x) { return x >= 0.10; }));
-  v.push_back(seed_row(in, "group 1 (i ≤ 1): porosity", "0.46", "± 0.01", "group1_initial_porosity", 1, "", within(0.46, 0.01)));
+  v.push_back(seed_row(in, "group 1 (i ≤ 1): porosity", "0.46", "± 0.01", "group1_initial_porosity", 1, "", within(kPaperGroup1Porosity, 0.01)));
   v.push_back(seed_row(in, "group 1 (i ≤ 1): peak φ", "30.2°", "± 2°", "group1_peak_friction_angle_deg", 1, "°", within(30.2, 2)));
-  v.push_back(seed_row(in, "group 2 (i > 1): porosity", "0.43", "± 0.01", "group2_initial_porosity", 1, "", within(0.43, 0.01)));
+  v.push_back(seed_row(in, "group 2 (i > 1): porosity", "0.43", "± 0.01", "group2_initial_porosity", 1, "", within(kPaperGroup2Porosity, 0.01)));
   v.push_back(group2_peak_row(in));
   v.push_back(group1_shape_row(in));
   v.push_back(group2_shape_row(in));

@@ -21,6 +21,12 @@
 
 namespace suff {
 
+// The paper's values that more than one module of the report uses.
+constexpr double kPaperGroup1Porosity = 0.46;  // group 1 (i <= 1), n before shearing
+constexpr double kPaperGroup2Porosity = 0.43;  // group 2 (i > 1)
+constexpr double kPaperErodedAtOne = 0.25;     // M_e/M0 at i <= 1, at least (mostly rattlers)
+constexpr double kPaperLargeStrainRatio = 1.2; // large-strain q/p of every sample
+
 struct TargetRow {
   std::string quantity, paper, tolerance, ours, verdict;  // verdict: "pass", "fail" or "not run"
 };
