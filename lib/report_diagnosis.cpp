@@ -134,7 +134,7 @@ std::string diagnosis_markdown(const std::vector<DiagnosisRow>& rows, const Diag
   const double paper_ne = 1 - (1 - kPaperGroup1Porosity) / (1 - kPaperErodedAtOne * in.fines_share);
   o << "**Porosity (the group porosity rows).** A sample's porosity is NE's (" << fmt_g(ne->porosity)
     << "), less the eroded share of the solid\nm = (M0/M_solid) M_e/M0 (M0/M_solid = " << fmt_g(in.fines_share)
-    << " here), over the compaction: n = 1 − (1 − n_NE)(1 − m)/(1 − ε_v).\nThe balance meets every sample's porosity to "
+    << " here), over the compaction: n = 1 − (1 − n_NE)(1 − m)/(1 − ε_v).\nThe balance reproduces every sample's porosity to "
     << fmt_g(worst, 2) << ".";
   for (const DiagnosisRow* g : {g1, g2})
     if (g)
@@ -211,10 +211,11 @@ std::string diagnosis_markdown(const std::vector<DiagnosisRow>& rows, const Diag
       o << "ε_v passed " << pct(kCollapseStrain) << " at i = " << fmt_g(collapse) << ", " << fmt_g(collapse / onset, 2)
         << " times later (the paper:\nboth from about i = 1).";
   }
-  o << " The calibration record found that in this model the fluid takes active fines in\nproportion to i Π from the "
-    << "first gradients while the skeleton holds until about a tenth of M0 of\nthem has gone, then collapses; a scale "
-    << "that moves the onset to i ≈ 1 leaves the sample uncompacted\nat i = 5 (`data/paper/calibration.md`, the scale "
-    << "sweep of session 8 and the × 150 probe of session 15).\n\n";
+  o << " The calibration record found that in this model the skeleton holds until about a\ntenth of M0 of active "
+    << "fines has gone, then collapses. At 2,000 particles the scales whose onset is near\ni = 1 (× 100-200 on session 8's "
+    << "preparation) compact by less than 0.2 % by i = 5; at 10,000 a smaller\nscale does not move the onset (× 150: "
+    << "i = 0.4 and 0.2), because the first active fines to leave are\nheld by a few weak contacts "
+    << "(`data/paper/calibration.md`, sessions 8, 12 and 15).\n\n";
   return o.str();
 }
 
