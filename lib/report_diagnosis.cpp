@@ -194,9 +194,10 @@ std::string diagnosis_markdown(const std::vector<DiagnosisRow>& rows, const Diag
     o << " Group 2 reaches NE's peak with less of it\ncarried by dilatancy (" << fmt_g(g2->peak - g2->large, 2) << "° against "
       << fmt_g(ne->peak - ne->large, 2) << "°): its large-strain angle is " << fmt_g(g2->large - ne->large, 2)
       << "° above NE's, and that,\nnot density, lifts it.";
-  o << " The rolling friction η_r sets the peak and the large-strain ratio together: the calibration\nrecord "
-    << "found each 0.05 of η_r worth about 1.7° of NE's peak, and no η_r that meets both\n"
-    << "(`data/paper/calibration.md`, \"The law chosen on strength and compaction together\").\n\n";
+  o << " The calibration record found the large-strain ratio set by the rolling friction η_r\nalone (1.38 at "
+    << "η_r 0.3 and 1.48 at 0.4, at two densities): 1.2 needs η_r near 0.2, where NE peaks near 33°, and\nη_r 0.4 "
+    << "lifts NE to 38° but group 1 as much, and stops one seed in three collapsing\n(`data/paper/calibration.md`, "
+    << "session 16).\n\n";
 
   // Onset against compaction.
   const double onset = onset_gradient(in.summary), collapse = first_gradient_strained(in.summary, kCollapseStrain);
