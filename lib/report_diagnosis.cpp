@@ -31,7 +31,7 @@ bool same_role(const DiagnosisRow& d, const std::string& role) {
   return !std::isnan(g) && std::fabs(g - d.gradient) < 1e-6;
 }
 
-std::string cell(double v) { return std::isnan(v) ? "" : fmt_g(v, 6); }
+std::string cell(double v) { return std::isnan(v) ? "" : fmt_g(v, 10); }
 
 // asin(3M / (6 + M)): the friction angle of a triaxial stress ratio M = q/p.
 double angle_of_ratio(double m) { return std::asin(3 * m / (6 + m)) * 180 / M_PI; }

@@ -46,6 +46,20 @@ ne = [t for t in targets if t["quantity"] == "NE peak friction angle"][0]
 assert ne["verdict"] in ("pass", "fail") and "(2 seeds)" in ne["ours"], ne
 text = open(run + "/report.md").read()
 assert "| NE peak friction angle | 37.5° | ± 1° | %s | %s |" % (ne["ours"], ne["verdict"]) in text
+# The diagnosis of the failing rows: run A's samples NE, i = 0.5, i = 1.5 (no LS here); the mass
+# balance from NE's porosity, the eroded mass (strength.csv), the fines' share (compress.h5) and
+# ε_v (summary.csv) meets the porosity the triaxial test found before shearing: the stages agree on
+# masses and volumes.
+assert "## The rows that fail, in this run's numbers" in text
+diag = list(csv.DictReader(open(run + "/report/diagnosis.csv")))
+assert [d["role"] for d in diag] == ["NE", "i = 0.5", "i = 1.5"], [d["role"] for d in diag]
+strength = {r["label"]: r for r in csv.DictReader(open(run + "/triaxial/strength.csv"))}
+for d in diag:
+    n = float(d["initial_porosity"])
+    assert abs(float(d["porosity_from_balance"]) - n) < 1e-6, d
+    if d["role"] != "NE":
+        assert abs(float(d["Me_over_M0"]) - float(strength[d["role"]]["Me_over_M0"])) < 1e-9, d
+        assert d["NE_porosity_for_paper_group"] and d["Zm"] and d["secant_stiffness_at_0.5pct_MPa"], d
 PY
 # A low-stress run (p0 = 100 Pa, E = 100 kPa): the report's labels are the run's, not 100 kPa.
 mkdir -p "$WORK/low"
