@@ -76,7 +76,13 @@ DEM_INLINE d4 gather(const double* a, const int32_t* idx) {
 }
 DEM_INLINE Vec3 lane(const V4& a, int q) { return Vec3(a.x[q], a.y[q], a.z[q]); }
 
-DEM_INLINE bool any(m4 m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
+DEM_INLINE bool any(m4 m) {
+#if defined(__AVX__)
+  return __builtin_ia32_movmskpd256(reinterpret_cast<d4>(m)) != 0;  // the lanes' sign bits at once
+#else
+  return (m[0] | m[1] | m[2] | m[3]) != 0;
+#endif
+}
 
 // rotate_into_plane of contact_law.h, lane-wise (the square root only when a lane needs it).
 DEM_INLINE V4 rotate_into_plane4(const V4& v, const V4& n) {
