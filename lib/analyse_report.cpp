@@ -184,7 +184,9 @@ void make_tables(const AnalyseJob& j, const RunFiles& f) {
     if (!std::isnan(s)) k << t << "," << fmt_g(s / 1e6) << "\n";
   }
   j.write("<run>/report/fig15_stiffness.csv", f.R + "/fig15_stiffness.csv", k.str());
-  const std::string d = diagnosis_csv(diagnose(diagnosis_inputs(f)));
+  // the diagnosis needs NE's test (its porosity is every balance's start): without it, no rows
+  const CsvTable st = CsvTable::read(f.TX + "/strength.csv");
+  const std::string d = strength_row_ne(st) >= 0 ? diagnosis_csv(diagnose(diagnosis_inputs(f))) : "\n";
   j.write("<run>/report/diagnosis.csv", f.R + "/diagnosis.csv", d.substr(d.find('\n') + 1));
 }
 
@@ -566,7 +568,10 @@ void run_report(const AnalyseJob& j) {
   sec_targets(o, targets);
   if (f.have_tx) {
     const DiagnosisInputs in = diagnosis_inputs(f);
-    o << diagnosis_markdown(diagnose(in), in);
+    if (strength_row_ne(in.strength) >= 0) o << diagnosis_markdown(diagnose(in), in);
+    else
+      o << "## The rows that fail, in this run's numbers\n\nNot made: run A has no triaxial test of NE "
+        << "(`" << f.run << "/compress.h5`), from whose porosity every balance starts.\n\n";
   }
   sec_differ(o, f, n);
   write_text_atomic(j.out, o.str());

@@ -75,4 +75,12 @@ make --no-print-directory -f pipelines/suffusion.mk EXP="$WORK/low" OUT="$WORK/l
 bash pipelines/report.sh "$WORK/low" "$WORK/low/out" > /dev/null
 python3 tests/pipeline/report_check.py report "$WORK/low/out" || fail "low-stress report's labels"
 grep -q "(p0 = 100 Pa)" "$WORK/low/out/report.md" || fail "low-stress report not labelled p0 = 100 Pa"
+# A triaxial test of an eroded state only (no NE): the report is still made, and its diagnosis says
+# why it has no rows instead of failing the whole report.
+make --no-print-directory -f pipelines/triaxial.mk EXP="$WORK/low" SUFFUSION_OUT="$WORK/low/out" THREADS=1 \
+  STATES="$WORK/low/out/g1.50/final.h5" TRIAXIAL_SET="--set triaxial.max_axial_strain=0.02 --set triaxial.samples=6" \
+  > "$WORK/log" 2>&1 || { cat "$WORK/log"; fail "triaxial.mk on the eroded state alone"; }
+bash pipelines/report.sh "$WORK/low" "$WORK/low/out" > /dev/null || fail "report without NE's triaxial test"
+grep -q "Not made: run A has no triaxial test of NE" "$WORK/low/out/report.md" || fail "diagnosis without NE not explained"
+[ "$(wc -l < "$WORK/low/out/report/diagnosis.csv")" = 1 ] || fail "diagnosis.csv without NE should hold its header only"
 echo "report over two seeds: seeds.csv, seed_stats.csv and the Targets table check; low-stress labels check"
