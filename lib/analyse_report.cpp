@@ -127,27 +127,33 @@ std::pair<std::vector<std::string>, std::string> micro_states(const RunFiles& f)
   return {states, labels};
 }
 
-// The diagnosis of the failing rows (lib/report_diagnosis.h) from run A's tables: strength.csv,
-// summary.csv, Fig. 14's coordination table, every test's curve and NE's fines share of the solid.
-DiagnosisInputs diagnosis_inputs(const RunFiles& f) {
-  DiagnosisInputs in{CsvTable::read(f.TX + "/strength.csv"), CsvTable::read(f.run + "/summary.csv"), std::nullopt, {}, 0};
+// Initial secant stiffness q / ea at ea = 0.5 % of every triaxial test (by folder name; NaN when the
+// curve is shorter): Fig. 15's table and the diagnosis read it.
+using TestStiffness = std::vector<std::pair<std::string, double>>;
+TestStiffness test_stiffness(const RunFiles& f) {
+  TestStiffness v;
+  for (const auto& t : triaxial_tests(f))
+    v.emplace_back(t, secant_stiffness(CsvTable::read(f.TX + "/" + t + "/triaxial.csv"), 0.005));
+  return v;
+}
+
+// The diagnosis of the failing rows (lib/report_diagnosis.h) from run A's tables (strength.csv,
+// summary.csv, Fig. 14's coordination table), its tests' stiffness and NE's fines share of the solid.
+DiagnosisInputs diagnosis_inputs(const RunFiles& f, const TestStiffness& stiffness, double fines_share) {
+  DiagnosisInputs in{CsvTable::read(f.TX + "/strength.csv"), CsvTable::read(f.run + "/summary.csv"), std::nullopt, {},
+                     fines_share};
   if (is_file(f.R + "/micro_coordination.csv")) in.coordination = CsvTable::read(f.R + "/micro_coordination.csv");
-  for (const auto& t : triaxial_tests(f)) {
-    const double k = secant_stiffness(CsvTable::read(f.TX + "/" + t + "/triaxial.csv"), 0.005);
+  for (const auto& [t, k] : stiffness) {
     double g = 0;
     if (t == "compress") in.stiffness.emplace_back("NE", k);
     else if (t.rfind("ls", 0) == 0) in.stiffness.emplace_back("LS", k);
     else if (t.size() > 1 && t[0] == 'g' && parse_number(t.substr(1), g)) in.stiffness.emplace_back("i = " + t.substr(1), k);
   }
-  const State ne = read_sample(f.run + "/compress.h5");
-  double solid = 0;
-  for (double m : ne.particles.mass) solid += m;
-  in.fines_share = fines_mass(ne) / solid;
   return in;
 }
 
 // The tables the report reads, made by the other modules (and fig5, fig15 from the run's tables).
-void make_tables(const AnalyseJob& j, const RunFiles& f) {
+void make_tables(const AnalyseJob& j, const RunFiles& f, const TestStiffness& stiffness) {
   fs::create_directories(f.R);
   const std::string last = f.run + "/" + f.glast + "/final.h5";
   sub("coordination", {f.run + "/compress.h5"}, f.R + "/sample_coordination.csv");
@@ -179,15 +185,9 @@ void make_tables(const AnalyseJob& j, const RunFiles& f) {
   j.write("<run>/report/fig5.csv", f.R + "/fig5.csv", o.str());
   if (!f.have_tx) return;
   std::ostringstream k;  // Fig. 15: initial secant stiffness q / ea at ea = 0.5 % of every test
-  for (const auto& t : triaxial_tests(f)) {
-    const double s = secant_stiffness(CsvTable::read(f.TX + "/" + t + "/triaxial.csv"), 0.005);
+  for (const auto& [t, s] : stiffness)
     if (!std::isnan(s)) k << t << "," << fmt_g(s / 1e6) << "\n";
-  }
   j.write("<run>/report/fig15_stiffness.csv", f.R + "/fig15_stiffness.csv", k.str());
-  // the diagnosis needs NE's test (its porosity is every balance's start): without it, no rows
-  const CsvTable st = CsvTable::read(f.TX + "/strength.csv");
-  const std::string d = strength_row_ne(st) >= 0 ? diagnosis_csv(diagnose(diagnosis_inputs(f))) : "\n";
-  j.write("<run>/report/diagnosis.csv", f.R + "/diagnosis.csv", d.substr(d.find('\n') + 1));
 }
 
 // The numbers the text uses, read by column name from the tables and from the states.
@@ -196,6 +196,7 @@ struct Numbers {
   size_t reps_max = 0;
   double d10_v, d10_e, dc35_1, dc35_2, n_slab_min, n_slab_max, d50_slab_min, d50_slab_max, dm_median, dm_le5;
   double d50, p0, gamma_w, young, tw_k, tw_f, pi;
+  double fines_share;  // M0 / M_solid of NE
 };
 
 // First x (column `xcol`) of a cumulative curve where fraction_finer >= f.
@@ -206,10 +207,8 @@ double first_at(const CsvTable& c, const char* xcol, double f) {
 }
 
 double last_at_most(const CsvTable& t, const char* col, double gradient) {
-  double v = 0;  // 0 when no row is at or below the gradient
-  for (size_t r = 0; r < t.rows(); ++r)
-    if (t.number(r, "gradient") <= gradient + 1e-4) v = t.number(r, col);
-  return v;
+  const double v = last_at_or_below(t, col, gradient);
+  return std::isnan(v) ? 0 : v;  // 0 when no row is at or below the gradient
 }
 
 double config_number(const State& s, const std::string& path, const char* section, const char* key) {
@@ -261,6 +260,9 @@ Numbers read_numbers(const RunFiles& f) {
   // labels from the states: p0 held since compression, the material, the flow's unit weight
   const std::string cp = f.run + "/compress.h5", fp = f.run + "/" + f.glast + "/x01_flow.h5";
   const State ne = read_sample(cp);
+  double solid = 0;
+  for (double m : ne.particles.mass) solid += m;
+  n.fines_share = fines_mass(ne) / solid;
   n.p0 = scalar_or(ne, "pressure_goal", kNaN);
   if (std::isnan(n.p0)) throw InputError(cp + ": no /observables/pressure_goal");
   n.young = config_number(ne, cp, "dem", "young_modulus");
@@ -548,7 +550,8 @@ void run_report(const AnalyseJob& j) {
   require_one_input(j, "the run's compress.h5");
   const std::string run = !j.p.run.empty() ? j.p.run : fs::path(j.inputs[0]).parent_path().string();
   const RunFiles f = scan_run(run.empty() ? "." : run, j.p.experiment.empty() ? run : j.p.experiment);
-  make_tables(j, f);
+  const TestStiffness stiffness = test_stiffness(f);
+  make_tables(j, f, stiffness);
   const Numbers n = read_numbers(f);
   const auto seeds = discover_seeds(f.run);
   write_text_atomic(f.run + "/seeds.csv", seeds_csv(seeds));
@@ -567,8 +570,13 @@ void run_report(const AnalyseJob& j) {
   sec_seeds(o, f, seeds_table, stats);
   sec_targets(o, targets);
   if (f.have_tx) {
-    const DiagnosisInputs in = diagnosis_inputs(f);
-    if (strength_row_ne(in.strength) >= 0) o << diagnosis_markdown(diagnose(in), in);
+    // the diagnosis needs NE's test (its porosity is every balance's start): without it, no rows
+    const DiagnosisInputs in = diagnosis_inputs(f, stiffness, n.fines_share);
+    const bool with_ne = strength_row_ne(in.strength) >= 0;
+    const auto rows = with_ne ? diagnose(in) : std::vector<DiagnosisRow>{};
+    const std::string d = diagnosis_csv(rows);
+    j.write("<run>/report/diagnosis.csv", f.R + "/diagnosis.csv", d.substr(d.find('\n') + 1));
+    if (with_ne) o << diagnosis_markdown(rows, in);
     else
       o << "## The rows that fail, in this run's numbers\n\nNot made: run A has no triaxial test of NE "
         << "(`" << f.run << "/compress.h5`), from whose porosity every balance starts.\n\n";

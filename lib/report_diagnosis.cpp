@@ -9,6 +9,7 @@
 #include "report_markdown.h"
 #include "report_seeds.h"
 #include "report_targets.h"
+#include "stage_triaxial.h"
 
 namespace suff {
 
@@ -17,14 +18,6 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kCollapseStrain = 0.01;  // ε_v that marks the collapse in the onset reading
 
-// ε_v of the last summary row at or below gradient g (the sample's state is its gradient's final one).
-double strain_at_gradient(const CsvTable& s, double g) {
-  double v = kNaN;
-  for (size_t r = 0; r < s.rows(); ++r)
-    if (s.number(r, "gradient") <= g + 1e-6) v = s.number(r, "volumetric_strain");
-  return v;
-}
-
 bool same_role(const DiagnosisRow& d, const std::string& role) {
   if (std::isnan(d.gradient)) return d.role == role;
   const double g = label_gradient(role);
@@ -32,9 +25,6 @@ bool same_role(const DiagnosisRow& d, const std::string& role) {
 }
 
 std::string cell(double v) { return std::isnan(v) ? "" : fmt_g(v, 10); }
-
-// asin(3M / (6 + M)): the friction angle of a triaxial stress ratio M = q/p.
-double angle_of_ratio(double m) { return std::asin(3 * m / (6 + m)) * 180 / M_PI; }
 
 const DiagnosisRow* find(const std::vector<DiagnosisRow>& rows, bool (*pick)(const DiagnosisRow&)) {
   const DiagnosisRow* best = nullptr;
@@ -75,7 +65,7 @@ std::vector<DiagnosisRow> diagnose(const DiagnosisInputs& in) {
     DiagnosisRow d = base(static_cast<int>(r), st.text(r, "label"), g);
     d.me = st.number(r, "Me_over_M0");
     d.solid_share = in.fines_share * d.me;
-    d.volumetric_strain = strain_at_gradient(in.summary, g);
+    d.volumetric_strain = last_at_or_below(in.summary, "volumetric_strain", g);  // its gradient's final state
     d.porosity_balance = 1 - (1 - n_ne) * (1 - d.solid_share) / (1 - d.volumetric_strain);
     const double np = g <= kGroupBoundary + 1e-9 ? kPaperGroup1Porosity : kPaperGroup2Porosity;
     d.ne_porosity_needed = 1 - (1 - np) * (1 - d.volumetric_strain) / (1 - d.solid_share);
@@ -189,7 +179,7 @@ std::string diagnosis_markdown(const std::vector<DiagnosisRow>& rows, const Diag
     first = false;
   }
   o << ". The paper's large-strain q/p of " << fmt_g(kPaperLargeStrainRatio) << " is "
-    << fmt_g(angle_of_ratio(kPaperLargeStrainRatio), 3) << "° for every sample.";
+    << fmt_g(friction_angle_from_stress_ratio(kPaperLargeStrainRatio), 3) << "° for every sample.";
   if (g2 && g2->peak >= ne->peak - 1e-9 && g2->peak - g2->large < ne->peak - ne->large)
     o << " Group 2 reaches NE's peak with less of it\ncarried by dilatancy (" << fmt_g(g2->peak - g2->large, 2) << "° against "
       << fmt_g(ne->peak - ne->large, 2) << "°): its large-strain angle is " << fmt_g(g2->large - ne->large, 2)

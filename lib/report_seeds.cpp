@@ -71,12 +71,14 @@ double first_gradient_strained(const CsvTable& t, double strain) {
   return kNaN;
 }
 
-double eroded_at_most_gradient_one(const CsvTable& t) {
+double last_at_or_below(const CsvTable& t, const std::string& column, double gradient) {
   double v = kNaN;
   for (size_t r = 0; r < t.rows(); ++r)
-    if (t.number(r, "gradient") <= kGroupBoundary + kEps) v = t.number(r, "Me_cum_over_M0");
+    if (t.number(r, "gradient") <= gradient + kEps) v = t.number(r, column);
   return v;
 }
+
+double eroded_at_most_gradient_one(const CsvTable& t) { return last_at_or_below(t, "Me_cum_over_M0", kGroupBoundary); }
 
 double strain_before_onset(const CsvTable& t) {
   double v = kNaN;

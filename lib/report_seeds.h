@@ -39,6 +39,8 @@ std::string seed_stats_csv(const CsvTable& seeds);
 double onset_gradient(const CsvTable& summary);
 // First gradient whose last extraction row has volumetric_strain > `strain`; NaN if none.
 double first_gradient_strained(const CsvTable& summary, double strain);
+// `column` of the last row with gradient <= `gradient`; NaN if none.
+double last_at_or_below(const CsvTable& summary, const std::string& column, double gradient);
 // Me_cum_over_M0 of the last row with gradient <= 1; NaN if none.
 double eroded_at_most_gradient_one(const CsvTable& summary);
 // Largest volumetric_strain over the rows with Mea_cum_over_M0 < kActiveOnset; NaN if none.
