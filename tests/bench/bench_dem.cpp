@@ -2,12 +2,15 @@
 // Usage: build/bench/bench_dem [--state STATE.h5]... [N ...]   (default 5000 20000)
 // --state: a dense packing made by the tools (bin/pack + bin/compress); `make bench` uses these.
 // Environment: BENCH_ONE_THREAD=1 skips the 2-thread run; BENCH_TWIST=<alpha_tw> turns the twisting
-// moment on (dem.twisting_stiffness).
+// moment on (dem.twisting_stiffness); BENCH_ROUNDS=<k> (default 3): k rounds of a 1-thread and a
+// 2-thread run, alternating, so that the ratio is taken side by side on a shared machine, whose load
+// changes within minutes; the table gives the medians of the rounds and the ratios' range.
 // The packing (N spheres, PSD linear by mass between d = 0.15 mm and 3d, isotropic compression to
 // 100 kPa with friction 0) is prepared once and cached in build/bench_dem_<N>.bin; N = 4 M with
 // M >= 5000 is made by tiling the packing of M spheres 2 x 2 x 1 (periodic copies).
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <cstdlib>
@@ -186,10 +189,30 @@ int main(int argc, char** argv) {
   for (const State& s : inputs) {
     const size_t n = s.particles.size();
     const int64_t k = std::max<int64_t>(200, static_cast<int64_t>(1e7 / n));
-    Result r1 = time_it(s, 1, k);
-    Result r2 = std::getenv("BENCH_ONE_THREAD") ? r1 : time_it(s, 2, k);
+    const bool one = std::getenv("BENCH_ONE_THREAD") != nullptr;
+    const int rounds = std::getenv("BENCH_ROUNDS") ? std::max(1, std::atoi(std::getenv("BENCH_ROUNDS"))) : 3;
+    std::vector<Result> a, b;
+    std::vector<double> ratio;
+    for (int q = 0; q < rounds; ++q) {
+      a.push_back(time_it(s, 1, k));
+      b.push_back(one ? a.back() : time_it(s, 2, k));
+      ratio.push_back(a.back().ns / b.back().ns);
+    }
+    // the round of the median time (of an odd count; the lower middle of an even one)
+    const auto median = [](std::vector<Result> v) {
+      std::sort(v.begin(), v.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; });
+      return v[(v.size() - 1) / 2];
+    };
+    const Result r1 = median(a), r2 = median(b);
+    std::sort(ratio.begin(), ratio.end());
     std::printf("%8zu %12.1f %12.1f %8.2f %10.2f %10.0f %14ld\n", n, r1.ns, r2.ns, r1.ns / r2.ns, r1.zc,
                 r1.bytes, rss_kb());
+    std::printf("    %d alternating rounds: 1t %.1f-%.1f ns, 2t %.1f-%.1f ns, speedup of a round %.2f-%.2f\n", rounds,
+                std::min_element(a.begin(), a.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; })->ns,
+                std::max_element(a.begin(), a.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; })->ns,
+                std::min_element(b.begin(), b.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; })->ns,
+                std::max_element(b.begin(), b.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; })->ns,
+                ratio.front(), ratio.back());
     for (const Result* r : {&r1, &r2}) {
       const double tot = r->tm.forces + r->tm.integrate + r->tm.neighbours;
       std::printf("    %s: %lld steps; forces+gather+integrate %.0f%%, reduce/servo/checks %.0f%%, "
