@@ -1,6 +1,8 @@
 // Smoothed-aggregation algebraic multigrid and the CG it preconditions (lib/amg.h).
 #include "amg.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -100,6 +102,8 @@ SpMat filtered_scaled(const SpMat& A, const Eigen::VectorXd& d, const Eigen::Vec
   return F;
 }
 
+constexpr int kParallelRows = 4096;  // rows from which a product is shared by the threads
+
 // L * R of two compressed-row matrices (Gustavson: each row of L times the rows of R it selects, in
 // ascending order, summed in a dense accumulator; every structural entry kept, columns sorted). The
 // values are Eigen's conservative product's bit for bit (the same terms added in the same order), but
@@ -115,18 +119,27 @@ SpMat multiply_rows(const SpMat& L, const SpMat& R) {
   const int* ro = R.outerIndexPtr();
   const int* ri = R.innerIndexPtr();
   const double* rv = R.valuePtr();
-  std::vector<int> mark(static_cast<size_t>(m), -1);
+  // Rows are independent: the threads (of the flow stage, omp_set_num_threads) share them, each
+  // with its own marks and accumulator, and every row is computed as on one thread (bitwise the
+  // same result). Small products stay on one thread.
+  const int threads = n >= kParallelRows ? omp_get_max_threads() : 1;
   std::vector<int> outer(static_cast<size_t>(n) + 1, 0);
-  for (int i = 0; i < n; ++i) {  // the structure's size first: one allocation of the result
-    int c = 0;
-    for (int q = lo[i]; q < lo[i + 1]; ++q)
-      for (int r = ro[li[q]]; r < ro[li[q] + 1]; ++r)
-        if (mark[ri[r]] != i) {
-          mark[ri[r]] = i;
-          ++c;
-        }
-    outer[i + 1] = outer[i] + c;
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<int> mark(static_cast<size_t>(m), -1);
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {  // the structure's size first: one allocation of the result
+      int c = 0;
+      for (int q = lo[i]; q < lo[i + 1]; ++q)
+        for (int r = ro[li[q]]; r < ro[li[q] + 1]; ++r)
+          if (mark[ri[r]] != i) {
+            mark[ri[r]] = i;
+            ++c;
+          }
+      outer[i + 1] = c;
+    }
   }
+  for (int i = 0; i < n; ++i) outer[i + 1] += outer[i];
   SpMat C(n, m);
   C.resizeNonZeros(outer[n]);
   std::copy(outer.begin(), outer.end(), C.outerIndexPtr());
@@ -134,24 +147,28 @@ SpMat multiply_rows(const SpMat& L, const SpMat& R) {
   int* co = C.outerIndexPtr();
   int* ci = C.innerIndexPtr();
   double* cv = C.valuePtr();
-  std::fill(mark.begin(), mark.end(), -1);
-  std::vector<double> acc(static_cast<size_t>(m), 0.0);
-  for (int i = 0; i < n; ++i) {
-    int k = co[i];
-    for (int q = lo[i]; q < lo[i + 1]; ++q) {
-      const double x = lv[q];
-      for (int r = ro[li[q]]; r < ro[li[q] + 1]; ++r) {
-        const int j = ri[r];
-        if (mark[j] != i) {
-          mark[j] = i;
-          ci[k++] = j;
-          acc[j] = 0.0;
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<int> mark(static_cast<size_t>(m), -1);
+    std::vector<double> acc(static_cast<size_t>(m), 0.0);
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      int k = co[i];
+      for (int q = lo[i]; q < lo[i + 1]; ++q) {
+        const double x = lv[q];
+        for (int r = ro[li[q]]; r < ro[li[q] + 1]; ++r) {
+          const int j = ri[r];
+          if (mark[j] != i) {
+            mark[j] = i;
+            ci[k++] = j;
+            acc[j] = 0.0;
+          }
+          acc[j] += x * rv[r];
         }
-        acc[j] += x * rv[r];
       }
+      std::sort(ci + co[i], ci + co[i + 1]);
+      for (int q = co[i]; q < co[i + 1]; ++q) cv[q] = acc[ci[q]];
     }
-    std::sort(ci + co[i], ci + co[i + 1]);
-    for (int q = co[i]; q < co[i + 1]; ++q) cv[q] = acc[ci[q]];
   }
   return C;
 }

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <future>
 #include <iostream>
 #include <sstream>
 
@@ -321,10 +322,12 @@ int run_tool(int argc, char** argv, const ToolSpec& spec) {
     Progress::global_quiet() = o.quiet;
     Progress::global_brief() = o.brief;
 
-    std::string input_sha;
+    // The input's SHA-256 for the provenance, computed beside the run (it reads the whole file
+    // again: 3 ms at 5,000 particles, 40 ms at 100,000) and collected before the output is written.
+    std::future<std::string> input_sha;
     if (spec.needs_input && spec.writes_state) {
+      input_sha = std::async(std::launch::async, file_sha256, o.in);
       ctx.state = read_state(o.in);
-      input_sha = file_sha256(o.in);
       schema.apply_sections(ctx.state.config, spec.inherit, o.in + " (/parameters/config)");
     }
     // Threads: as asked; by default all cores for large samples and one below kAutoThreadsMin
@@ -348,7 +351,8 @@ int run_tool(int argc, char** argv, const ToolSpec& spec) {
 
     std::ostringstream cmd;
     for (int k = 0; k < argc; ++k) cmd << (k ? " " : "") << argv[k];
-    ctx.state.provenance.push_back({spec.name, project_version(), cmd.str(), input_sha, iso_date()});
+    ctx.state.provenance.push_back(
+        {spec.name, project_version(), cmd.str(), input_sha.valid() ? input_sha.get() : std::string(), iso_date()});
     check_finite_state(ctx.state);
     write_state_atomic(ctx.state, o.out);
     // one line per finished tool, with its time (shown with --brief too: the pipelines' line per stage)

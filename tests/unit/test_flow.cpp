@@ -1,7 +1,12 @@
 // PFV flow solver: the exact checks of lib/MODEL.md §3.9 and robustness cases.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <random>
 #include <Eigen/Dense>
 
 #include "config.h"
@@ -626,4 +631,48 @@ TEST(Amg, AggregateWhoseSmoothedEntriesVanishStillSolves) {
     ++checked;
   }
   EXPECT_EQ(checked, 1001);
+}
+
+// The multigrid's products share their rows among the threads from 4,096 rows on; every row is
+// computed as on one thread, so the hierarchy and a V-cycle are the same bits on one and two.
+TEST(Amg, OneAndTwoThreadsBuildTheSameHierarchy) {
+  const int m = 24, n = m * m * m;  // a 3D grid Laplacian with random positive couplings
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.5, 2.0);
+  std::vector<Eigen::Triplet<double>> t;
+  std::vector<double> diag(n, 1e-3);
+  const auto id = [m](int i, int j, int k) { return (i * m + j) * m + k; };
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k)
+        for (const auto& [a, b, c] : {std::array<int, 3>{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}) {
+          if (i + a >= m || j + b >= m || k + c >= m) continue;
+          const int p = id(i, j, k), q = id(i + a, j + b, k + c);
+          const double g = u(rng);
+          t.emplace_back(p, q, -g);
+          t.emplace_back(q, p, -g);
+          diag[p] += g;
+          diag[q] += g;
+        }
+  for (int p = 0; p < n; ++p) t.emplace_back(p, p, diag[p]);
+  AmgMatrix A(n, n);
+  A.setFromTriplets(t.begin(), t.end());
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
+  const int before = omp_get_max_threads();
+  Eigen::VectorXd x[2];
+  int levels[2] = {0, 0};
+  for (int r = 0; r < 2; ++r) {
+    omp_set_num_threads(r + 1);
+    AmgOptions o;
+    o.strength = 0.05;  // a grid's seven-point couplings are weaker than a pore network's four
+    Amg amg;
+    amg.build(A, o);
+    levels[r] = amg.levels();
+    amg.apply(b, x[r]);
+  }
+  omp_set_num_threads(before);
+  EXPECT_GE(levels[0], 3);  // the finest products are shared (n = 13,824 rows)
+  EXPECT_EQ(levels[0], levels[1]);
+  ASSERT_EQ(x[0].size(), x[1].size());
+  EXPECT_EQ(0, std::memcmp(x[0].data(), x[1].data(), sizeof(double) * x[0].size()));
 }
