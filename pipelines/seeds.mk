@@ -21,10 +21,14 @@ EXTRA_STATES ?=
 # Threads per tool call. The seeds run side by side, so one thread each: two 2-thread OpenMP runs on
 # two cores spin against each other (session 3 saw two 10,000-particle compresses crawl that way).
 THREADS ?= 1
-# A stage with nothing beside it lets the tool choose its threads (every core from 4,000 particles,
-# one below, lib/tool.cpp): with one seed, its compression (everything else waits for it) and the
-# last tested gradient's triaxial test (after the chain). The results do not depend on the thread
-# count. (Two threads for a last test of 3,961 particles took 42.6 s against 29.6 s on one.)
+# A stage with nothing beside it, or with only one-thread side work, lets the tool choose its threads
+# (every core from 4,000 particles, one below, lib/tool.cpp): with one seed, its compression
+# (everything else waits for it), its chain of extractions (the triaxial tests and the method
+# figures run beside it on one thread each) and the last tested gradient's triaxial test (after
+# the chain). The results do not depend on the thread count. (Two threads for a last test of 3,961
+# particles took 42.6 s against 29.6 s on one, session 11. One seed of data/paper, session 17, two
+# pairs of runs in alternating order: 580 and 588 s with the chain's own threads, 627 and 642 s
+# with one, the same tables.)
 ifeq ($(origin ALONE_THREADS),undefined)
 ALONE_THREADS := $(if $(filter 1,$(words $(SEEDS))),,$(THREADS))
 endif
@@ -62,7 +66,7 @@ seed-$(1)-method: seed-$(1)-compress
 	$(if $(filter $(1),$(firstword $(SEEDS))),$(call suffusion_sub,$(1)) method-figures)
 $(foreach g,$(EARLY_GRADIENTS),$(eval $(call upto_rule,$(1),$(g))))
 seed-$(1)-extraction: seed-$(1)-compress $(if $(EARLY_GRADIENTS),seed-$(1)-upto-$(lastword $(EARLY_GRADIENTS)))
-	$(call suffusion_sub,$(1)) suffusion
+	$(call suffusion_sub,$(1)) THREADS=$(ALONE_THREADS) suffusion
 seed-$(1): seed-$(1)-extraction seed-$(1)-ne seed-$(1)-method $(foreach g,$(EARLY_GRADIENTS),seed-$(1)-tri-$(g))
 	$(call seed_triaxial,$(1)) \
 	  STATES="$(call seed_dir,$(1))/compress.h5 $$$$(for g in $(TRIAXIAL_GRADIENTS); do \
@@ -74,7 +78,7 @@ endef
 define upto_rule
 .PHONY: seed-$(1)-upto-$(2) seed-$(1)-tri-$(2)
 seed-$(1)-upto-$(2): seed-$(1)-$(call upto_before,$(2),$(EARLY_GRADIENTS))
-	$(call suffusion_sub,$(1)) $(call seed_dir,$(1))/g$(2)/final.h5
+	$(call suffusion_sub,$(1)) THREADS=$(ALONE_THREADS) $(call seed_dir,$(1))/g$(2)/final.h5
 seed-$(1)-tri-$(2): seed-$(1)-upto-$(2)
 	$(call seed_triaxial,$(1)) STATES="$(call seed_dir,$(1))/g$(2)/final.h5" \
 	  $(if $(filter $(2),$(lastword $(EARLY_GRADIENTS))),THREADS=$(ALONE_THREADS)) runs
