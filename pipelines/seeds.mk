@@ -51,7 +51,7 @@ print-seeds:
 seed_triaxial = +$(SUB) -f $(PIPE_DIR)triaxial.mk EXP=$(EXP) SUFFUSION_OUT=$(call seed_dir,$(1)) \
 	  OUT=$(call seed_dir,$(1))/triaxial BIN=$(BIN) THREADS=$(TRIAXIAL_THREADS)
 suffusion_sub = +$(SUB) -f $(PIPE_DIR)suffusion.mk EXP=$(EXP) OUT=$(call seed_dir,$(1)) BIN=$(BIN) SEED=$(1) \
-	  THREADS=$(THREADS)
+	  THREADS=$(ALONE_THREADS)
 # the gradients tested that the schedule holds, in the schedule's order (GRADIENTS of experiment.mk
 # or of the command line; without it every test follows the extraction)
 EARLY_GRADIENTS := $(filter $(TRIAXIAL_GRADIENTS),$(GRADIENTS))
@@ -59,14 +59,14 @@ EARLY_GRADIENTS := $(filter $(TRIAXIAL_GRADIENTS),$(GRADIENTS))
 upto_before = $(if $(filter x,$(call before,$(1),$(2))),compress,upto-$(call before,$(1),$(2)))
 define seed_rule
 seed-$(1)-compress:
-	$(call suffusion_sub,$(1)) THREADS=$(ALONE_THREADS) $(call seed_dir,$(1))/compress.h5
+	$(call suffusion_sub,$(1)) $(call seed_dir,$(1))/compress.h5
 seed-$(1)-ne: seed-$(1)-compress
 	$(call seed_triaxial,$(1)) STATES="$(call seed_dir,$(1))/compress.h5" runs
 seed-$(1)-method: seed-$(1)-compress
-	$(if $(filter $(1),$(firstword $(SEEDS))),$(call suffusion_sub,$(1)) method-figures)
+	$(if $(filter $(1),$(firstword $(SEEDS))),$(call suffusion_sub,$(1)) THREADS=$(THREADS) method-figures)
 $(foreach g,$(EARLY_GRADIENTS),$(eval $(call upto_rule,$(1),$(g))))
 seed-$(1)-extraction: seed-$(1)-compress $(if $(EARLY_GRADIENTS),seed-$(1)-upto-$(lastword $(EARLY_GRADIENTS)))
-	$(call suffusion_sub,$(1)) THREADS=$(ALONE_THREADS) suffusion
+	$(call suffusion_sub,$(1)) suffusion
 seed-$(1): seed-$(1)-extraction seed-$(1)-ne seed-$(1)-method $(foreach g,$(EARLY_GRADIENTS),seed-$(1)-tri-$(g))
 	$(call seed_triaxial,$(1)) \
 	  STATES="$(call seed_dir,$(1))/compress.h5 $$$$(for g in $(TRIAXIAL_GRADIENTS); do \
@@ -78,7 +78,7 @@ endef
 define upto_rule
 .PHONY: seed-$(1)-upto-$(2) seed-$(1)-tri-$(2)
 seed-$(1)-upto-$(2): seed-$(1)-$(call upto_before,$(2),$(EARLY_GRADIENTS))
-	$(call suffusion_sub,$(1)) THREADS=$(ALONE_THREADS) $(call seed_dir,$(1))/g$(2)/final.h5
+	$(call suffusion_sub,$(1)) $(call seed_dir,$(1))/g$(2)/final.h5
 seed-$(1)-tri-$(2): seed-$(1)-upto-$(2)
 	$(call seed_triaxial,$(1)) STATES="$(call seed_dir,$(1))/g$(2)/final.h5" \
 	  $(if $(filter $(2),$(lastword $(EARLY_GRADIENTS))),THREADS=$(ALONE_THREADS)) runs
