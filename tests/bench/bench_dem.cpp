@@ -198,21 +198,20 @@ int main(int argc, char** argv) {
       b.push_back(one ? a.back() : time_it(s, 2, k));
       ratio.push_back(a.back().ns / b.back().ns);
     }
+    const auto by_ns = [](const Result& x, const Result& y) { return x.ns < y.ns; };
     // the round of the median time (of an odd count; the lower middle of an even one)
-    const auto median = [](std::vector<Result> v) {
-      std::sort(v.begin(), v.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; });
+    const auto median = [&](std::vector<Result> v) {
+      std::sort(v.begin(), v.end(), by_ns);
       return v[(v.size() - 1) / 2];
     };
     const Result r1 = median(a), r2 = median(b);
-    std::sort(ratio.begin(), ratio.end());
+    const auto [a_lo, a_hi] = std::minmax_element(a.begin(), a.end(), by_ns);
+    const auto [b_lo, b_hi] = std::minmax_element(b.begin(), b.end(), by_ns);
+    const auto [q_lo, q_hi] = std::minmax_element(ratio.begin(), ratio.end());
     std::printf("%8zu %12.1f %12.1f %8.2f %10.2f %10.0f %14ld\n", n, r1.ns, r2.ns, r1.ns / r2.ns, r1.zc,
                 r1.bytes, rss_kb());
     std::printf("    %d alternating rounds: 1t %.1f-%.1f ns, 2t %.1f-%.1f ns, speedup of a round %.2f-%.2f\n", rounds,
-                std::min_element(a.begin(), a.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; })->ns,
-                std::max_element(a.begin(), a.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; })->ns,
-                std::min_element(b.begin(), b.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; })->ns,
-                std::max_element(b.begin(), b.end(), [](const Result& x, const Result& y) { return x.ns < y.ns; })->ns,
-                ratio.front(), ratio.back());
+                a_lo->ns, a_hi->ns, b_lo->ns, b_hi->ns, *q_lo, *q_hi);
     for (const Result* r : {&r1, &r2}) {
       const double tot = r->tm.forces + r->tm.integrate + r->tm.neighbours;
       std::printf("    %s: %lld steps; forces+gather+integrate %.0f%%, reduce/servo/checks %.0f%%, "
