@@ -18,7 +18,11 @@ CXX      ?= g++
 ARCH     ?= -march=x86-64-v3 -ffp-contract=off
 OPT      ?= -O3 $(ARCH)
 CXXFLAGS ?= $(OPT) -g -std=c++17 -Wall -Wextra -Wpedantic -Wno-unused-parameter -fopenmp -MMD -MP
-CPPFLAGS += -Ilib -isystem /usr/include/eigen3 -isystem /usr/include/hdf5/serial -isystem /usr/include/suitesparse -isystem /usr/include/hypre -isystem /usr/lib/x86_64-linux-gnu/openmpi/include -isystem /usr/lib/x86_64-linux-gnu/openmpi/include/openmpi -DEIGEN_NO_DEBUG
+CPPFLAGS += -Ilib -isystem /usr/include/eigen3 -isystem /usr/include/hdf5/serial -isystem /usr/include/suitesparse -isystem /usr/include/hypre -isystem /usr/lib/x86_64-linux-gnu/openmpi/include -isystem /usr/lib/x86_64-linux-gnu/openmpi/include/openmpi -DEIGEN_NO_DEBUG $(CGAL_CHECKS)
+# CGAL's own assertions and pre/postconditions (CGAL_NDEBUG off) cost a quarter of the regular
+# triangulation's insertion (9,392 points at 5,000 spheres: 35 -> 26 ms, build/bench/bench_flow) and
+# change no result. They are off in the release build and on in `make test-sanitize`.
+CGAL_CHECKS ?= -DCGAL_NDEBUG
 # Start-up: every tool starts twice (lib/tool.cpp, the passive OpenMP wait), and loading 68 shared
 # libraries cost about 25 ms each time. HDF5 is linked statically (Debian's libhdf5-dev ships
 # libhdf5.a: the shared one pulls in curl, TLS, Kerberos and LDAP for drivers we never use), and
@@ -124,7 +128,7 @@ test: $(BUILD)/unit_tests $(TOOLS)
 SAN_DIR := $(BUILD)/sanitize
 SAN_OPT := -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 test-sanitize: | $(DEPS_STAMP)
-	$(MAKE) --no-print-directory BUILD=$(SAN_DIR) BINDIR=$(SAN_DIR)/bin OPT="$(SAN_OPT)" $(SAN_DIR)/unit_tests all
+	$(MAKE) --no-print-directory BUILD=$(SAN_DIR) BINDIR=$(SAN_DIR)/bin OPT="$(SAN_OPT)" CGAL_CHECKS= $(SAN_DIR)/unit_tests all
 	ln -sfn ../../data $(SAN_DIR)/data
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 $(SAN_DIR)/unit_tests --gtest_brief=1
 	ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 SUFF_BIN=$(CURDIR)/$(SAN_DIR)/bin \
