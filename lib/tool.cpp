@@ -249,6 +249,14 @@ void require_memory(const std::string& what, double bytes) {
 //   again. Open MPI, linked into flow and detach until session 13, had set this for them; without it
 //   a flow job at 5,000 spheres took 0.21 s instead of 0.19 s, and at 100,000 4.47 s instead of
 //   3.80 s (triangulation 1.58 -> 1.07 s), for 8 MB (2 %) more peak memory.
+// - the heap grows by 32 MiB at a time and is not given back while the tool runs (the tunables
+//   glibc.malloc.top_pad and glibc.malloc.trim_threshold; glibc's defaults are 128 KiB). Set at the
+//   start, the padding puts the heap on huge pages from its first allocation: a flow job at 5,000
+//   spheres takes about 370-540 page faults instead of about 1,170, and 157 ms instead of 162
+//   (medians of 40 alternating runs), for 1.5-3 MB more peak memory (2.5-4 MB at 100,000 spheres).
+//   mallopt() after the start gave no fewer faults. Untouched padding is no resident memory.
+constexpr const char* kMallocTunables[] = {"glibc.malloc.hugetlb=1", "glibc.malloc.top_pad=33554432",
+                                           "glibc.malloc.trim_threshold=1073741824"};
 static void ensure_runtime_environment(char** argv) {
   bool again = false;
   if (!std::getenv("OMP_WAIT_POLICY")) {
@@ -257,12 +265,16 @@ static void ensure_runtime_environment(char** argv) {
   }
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   std::string t = tunables ? tunables : "";
-  if (t.find("glibc.malloc.hugetlb") == std::string::npos) {
-    t += (t.empty() ? "" : ":") + std::string("glibc.malloc.hugetlb=1");
-    ::setenv("GLIBC_TUNABLES", t.c_str(), 1);
+  for (const char* tunable : kMallocTunables) {
+    const std::string name(tunable, std::strchr(tunable, '=') - tunable);
+    if (t.find(name) != std::string::npos) continue;
+    t += (t.empty() ? "" : ":") + std::string(tunable);
     again = true;
   }
-  if (again) ::execv("/proc/self/exe", argv);
+  if (again) {
+    ::setenv("GLIBC_TUNABLES", t.c_str(), 1);
+    ::execv("/proc/self/exe", argv);
+  }
   // exec failed (no /proc): go on with the runtime's defaults
   if (t.find("glibc.malloc.mmap_max") == std::string::npos) ::mallopt(M_MMAP_MAX, 0);
 }

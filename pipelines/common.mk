@@ -26,8 +26,8 @@ LAUNCH ?=
 # one BLAS thread per tool (only flow.solver = cholmod calls BLAS). A whole bin/flow job at 5,000
 # spheres: 0.46 s wall and 0.13 s of system CPU without it, 0.40 s and 0.04 s with it.
 export OPENBLAS_NUM_THREADS ?= 1
-# The tools set OMP_WAIT_POLICY=passive and malloc on transparent huge pages (the glibc tunable)
-# themselves by starting a second time (lib/tool.cpp); set here, each tool call of a pipeline starts
-# once. The results are the same either way.
+# The tools set OMP_WAIT_POLICY=passive and their malloc tunables (transparent huge pages, a 32 MiB
+# heap padding, no trimming) themselves by starting a second time (lib/tool.cpp); set here, each
+# tool call of a pipeline starts once. The results are the same either way.
 export OMP_WAIT_POLICY ?= passive
-export GLIBC_TUNABLES ?= glibc.malloc.hugetlb=1
+export GLIBC_TUNABLES ?= glibc.malloc.hugetlb=1:glibc.malloc.top_pad=33554432:glibc.malloc.trim_threshold=1073741824

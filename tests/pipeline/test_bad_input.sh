@@ -40,7 +40,8 @@ $BIN/pack --out others.h5 --config others.json --quiet || fail "pack refused a c
 rm others.h5
 # A tool waits passively at OpenMP barriers and mallocs on transparent huge pages unless the user
 # chose otherwise: it sets OMP_WAIT_POLICY=passive (spinning threads collapsed throughput on a loaded
-# machine) and the glibc tunable glibc.malloc.hugetlb=1 for itself, keeping the user's own tunables.
+# machine) and the glibc tunables glibc.malloc.hugetlb=1, top_pad and trim_threshold for itself
+# (lib/tool.cpp), keeping the user's own tunables.
 env_seen() {  # env_seen VAR EXPECTED [ENV=VALUE]...: does a running relax, started with only the
   # given settings of the two, see VAR=EXPECTED (within 4 s: before it starts again it may not)?
   local var=$1 want=$2 k p=""; shift 2
@@ -64,11 +65,16 @@ env_seen() {  # env_seen VAR EXPECTED [ENV=VALUE]...: does a running relax, star
 }
 env_seen OMP_WAIT_POLICY passive || fail "a tool started without OMP_WAIT_POLICY does not wait passively"
 env_seen OMP_WAIT_POLICY active OMP_WAIT_POLICY=active || fail "the user's OMP_WAIT_POLICY was not kept"
-env_seen GLIBC_TUNABLES glibc.malloc.hugetlb=1 || fail "a tool started without GLIBC_TUNABLES does not malloc on huge pages"
-env_seen GLIBC_TUNABLES glibc.malloc.hugetlb=0 GLIBC_TUNABLES=glibc.malloc.hugetlb=0 ||
+# the tool's own three: huge pages, a 32 MiB heap padding, no trimming while it runs
+pad=glibc.malloc.top_pad=33554432 trim=glibc.malloc.trim_threshold=1073741824
+env_seen GLIBC_TUNABLES glibc.malloc.hugetlb=1:$pad:$trim ||
+  fail "a tool started without GLIBC_TUNABLES does not malloc on huge pages with its heap padding"
+env_seen GLIBC_TUNABLES glibc.malloc.hugetlb=0:$pad:$trim GLIBC_TUNABLES=glibc.malloc.hugetlb=0 ||
   fail "the user's glibc.malloc.hugetlb was not kept"
-env_seen GLIBC_TUNABLES glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1 GLIBC_TUNABLES=glibc.malloc.arena_max=2 ||
-  fail "the user's other glibc tunables were not kept beside glibc.malloc.hugetlb=1"
+env_seen GLIBC_TUNABLES glibc.malloc.top_pad=0:glibc.malloc.hugetlb=1:$trim GLIBC_TUNABLES=glibc.malloc.top_pad=0 ||
+  fail "the user's glibc.malloc.top_pad was not kept"
+env_seen GLIBC_TUNABLES glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1:$pad:$trim GLIBC_TUNABLES=glibc.malloc.arena_max=2 ||
+  fail "the user's other glibc tunables were not kept beside the tool's own"
 [ ! -e wait.h5 ] || fail "an interrupted relax left its output"
 echo "bad input: other tools' sections ignored; passive OpenMP waits and huge pages unless the user set them"
 # The optional solvers are a plugin beside the tools (lib/solver_plugin.h): no tool loads CHOLMOD,
