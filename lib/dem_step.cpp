@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 
 #include "contact_law.h"
 #include "dem_engine.h"
@@ -105,18 +106,35 @@ DEM_INLINE V4 cap_magnitude4(const V4& v, d4 cap) {
   return select(within, v, scaled);
 }
 
-// Where the law's per-contact outputs go: at the pair's index (by_pair: read after the barrier or
-// later in the step) or at a chunk position (the thread's buffer, summed at once). The force on 1
-// goes to the pair as well on the last step of a run (keep_f1), for the observables.
+// Where the law's per-contact outputs go when they are read after the barrier or later in the step:
+// at the pair's index. Otherwise they go to a chunk position (ChunkOut below, the thread's buffer,
+// summed at once), and the force on 1 goes to the pair as well on the last step of a run (keep_f1),
+// for the observables.
 struct Outs {
   Vec3* f1;
   Vec3* t1;
   Vec3* t2;
   Vec3* br;
   double* id2;
-  bool by_pair;
 };
 constexpr int32_t kChunk = 256;  // pairs per chunk of the law (its outputs stay in L1)
+
+// The law's outputs of one chunk (a thread's buffer, summed at once), by component, so that the
+// vector law stores a component of its four lanes with one store. Entry e belongs to the chunk's
+// e-th computed pair; the entries of pairs that are not contacts hold anything and are never read.
+struct ChunkOut {
+  alignas(32) double f1[3][kChunk];
+  alignas(32) double t1[3][kChunk];
+  alignas(32) double t2[3][kChunk];
+  alignas(32) double br[3][kChunk];
+  alignas(32) double id2[kChunk];
+  static Vec3 at(const double (&a)[3][kChunk], int32_t e) { return Vec3(a[0][e], a[1][e], a[2][e]); }
+  static void put(double (&a)[3][kChunk], int32_t e, const Vec3& v) {
+    a[0][e] = v[0];
+    a[1][e] = v[1];
+    a[2][e] = v[2];
+  }
+};
 
 // What the contact law gives back for one pair.
 struct PairOut {
@@ -271,30 +289,40 @@ struct StepKernel {
 
   // The reference kernel (dem.kernel = scalar): contact() pair by pair, with the same outputs and
   // tracking as contact4.
-  __attribute__((noinline)) void contact1(const int32_t* cs, int cnt, const Outs& out, int32_t base, double& mymax,
-                                          long& myarg) const {
+  __attribute__((noinline)) void contact1(const int32_t* cs, int cnt, const Outs& out, ChunkOut* chunk, int32_t base,
+                                          double& mymax, long& myarg) const {
     for (int q = 0; q < cnt; ++q) {
       const int32_t c = cs[q];
       PairOut o;
       if (!contact(c, o)) continue;
-      const int32_t e = out.by_pair ? c : base + q;
-      if (keep_f1 && !out.by_pair) F1[c] = o.f;
-      out.f1[e] = o.f;
-      out.br[e] = o.l;
-      out.id2[e] = o.inv_d2;
-      out.t1[e] = o.tq1;
-      out.t2[e] = o.tq2;
+      if (chunk) {
+        const int32_t e = base + q;
+        if (keep_f1) F1[c] = o.f;
+        ChunkOut::put(chunk->f1, e, o.f);
+        ChunkOut::put(chunk->br, e, o.l);
+        chunk->id2[e] = o.inv_d2;
+        ChunkOut::put(chunk->t1, e, o.tq1);
+        ChunkOut::put(chunk->t2, e, o.tq2);
+      } else {
+        out.f1[c] = o.f;
+        out.br[c] = o.l;
+        out.id2[c] = o.inv_d2;
+        out.t1[c] = o.tq1;
+        out.t2[c] = o.tq2;
+      }
       track_overlap(o.dn, o.rmin, c, mymax, myarg);
     }
   }
 
   // The contact law of the pairs cs[0..cnt), cnt <= kLanes, four at a time: lane q does what
   // contact(cs[q]) does, bitwise (state updates, F1 and the outputs of a contact: torques, branch
-  // and 1/|branch|^2 into `out`, at the pair or at base + q),
+  // and 1/|branch|^2, into `out` at the pair, or into `chunk` at base + q when there is one),
   // and the overlap tracking of the contacts in lane order (= pair order). Lanes from cnt on repeat
-  // cs[cnt - 1] and store nothing. Not inlined: one compiled copy serves both phases.
-  __attribute__((noinline)) void contact4(const int32_t* cs, int cnt, const Outs& out, int32_t base, double& mymax,
-                                          long& myarg) const {
+  // cs[cnt - 1] and store no state; into a chunk every lane stores its outputs, one vector store per
+  // component (base is a multiple of kLanes), and only the contacts' entries are read. Not inlined:
+  // one compiled copy serves both phases.
+  __attribute__((noinline)) void contact4(const int32_t* cs, int cnt, const Outs& out, ChunkOut* chunk, int32_t base,
+                                          double& mymax, long& myarg) const {
     int32_t c4[kLanes], ii[kLanes], jj[kLanes];
     d4 sx, sy, sz;
     m4 wa;
@@ -373,6 +401,14 @@ struct StepKernel {
       tq2 = a2 * nxf - mr;
     }
     const d4 id2 = inv_d * inv_d;
+    if (chunk) {
+      auto put = [base](double* row, d4 v) { std::memcpy(row + base, &v, sizeof v); };
+      put(chunk->f1[0], f.x), put(chunk->f1[1], f.y), put(chunk->f1[2], f.z);
+      put(chunk->t1[0], tq1.x), put(chunk->t1[1], tq1.y), put(chunk->t1[2], tq1.z);
+      put(chunk->t2[0], tq2.x), put(chunk->t2[1], tq2.y), put(chunk->t2[2], tq2.z);
+      put(chunk->br[0], l.x), put(chunk->br[1], l.y), put(chunk->br[2], l.z);
+      put(chunk->id2, id2);
+    }
     for (int q = 0; q < cnt; ++q) {
       if (untouched[q]) continue;
       const int32_t c = c4[q];
@@ -387,13 +423,15 @@ struct StepKernel {
       SH[c] = lane(fs, q);
       RO[c] = lane(mr, q);
       if (with_twist) TW[c] = mt[q];
-      const int32_t e = out.by_pair ? c : base + q;
-      if (keep_f1 && !out.by_pair) F1[c] = lane(f, q);
-      out.f1[e] = lane(f, q);
-      out.t1[e] = lane(tq1, q);
-      out.t2[e] = lane(tq2, q);
-      out.br[e] = lane(l, q);
-      out.id2[e] = id2[q];
+      if (chunk) {
+        if (keep_f1) F1[c] = lane(f, q);
+      } else {
+        out.f1[c] = lane(f, q);
+        out.t1[c] = lane(tq1, q);
+        out.t2[c] = lane(tq2, q);
+        out.br[c] = lane(l, q);
+        out.id2[c] = id2[q];
+      }
       track_overlap(dn[q], rmin[q], c, mymax, myarg);
     }
   }
@@ -479,10 +517,13 @@ struct StepKernel {
     const double rs = R[k.i1] + R[k.i2];
     return l.squaredNorm() <= rs * rs * (1 + 1e-9);
   }
-  DEM_INLINE void compute_todo(const int32_t* todo, int32_t nt, const Outs& out, double& mymax, long& myarg) const {
-    if (scalar_kernel) contact1(todo, nt, out, 0, mymax, myarg);
+  // The law of todo[0..nt): its outputs at the pairs (out), or into the chunk buffer when there is one.
+  DEM_INLINE void compute_todo(const int32_t* todo, int32_t nt, const Outs& out, ChunkOut* chunk, double& mymax,
+                               long& myarg) const {
+    if (scalar_kernel) contact1(todo, nt, out, chunk, 0, mymax, myarg);
     else
-      for (int32_t t0 = 0; t0 < nt; t0 += kLanes) contact4(todo + t0, std::min(kLanes, nt - t0), out, t0, mymax, myarg);
+      for (int32_t t0 = 0; t0 < nt; t0 += kLanes)
+        contact4(todo + t0, std::min(kLanes, nt - t0), out, chunk, t0, mymax, myarg);
   }
   // The candidates among the pairs [ca, cb) that are not cross pairs of a range ending at
   // particle p1 (own), or among the listed pairs, into todo; their number.
@@ -500,6 +541,11 @@ struct StepKernel {
   }
 
   // Stress and the sums of one contact (cross pairs add only to their i1; the owner of i2 gathers).
+  // The same from entry e of a chunk buffer.
+  DEM_INLINE void add_pair(int32_t c, int32_t p1, int32_t e, const ChunkOut& loc, Mat3& sig, BlockSums& bs) const {
+    add_pair(c, p1, ChunkOut::at(loc.f1, e), ChunkOut::at(loc.t1, e), ChunkOut::at(loc.t2, e), ChunkOut::at(loc.br, e),
+             loc.id2[e], sig, bs);
+  }
   DEM_INLINE void add_pair(int32_t c, int32_t p1, const Vec3& f1, const Vec3& t1, const Vec3& t2, const Vec3& br,
                            double id2, Mat3& sig, BlockSums& bs) const {
     const PairKey k = K[c];
@@ -518,7 +564,8 @@ struct StepKernel {
   // the block and its reduction record.
   // xl[0..xn): the range's cross pairs in pair order, xi the first not yet summed.
   DEM_INLINE void finish_block(long b, int32_t p1, int32_t pre, const int32_t* xl, int32_t xn, int32_t& xi,
-                               int32_t* todo, const Outs& loc, double& mymax, long& myarg) const {
+                               int32_t* todo, const Outs& by_pair, ChunkOut& loc, double& mymax,
+                               long& myarg) const {
     const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
     BlockSums bs{};
     bs.bad_slot = -1;
@@ -527,13 +574,13 @@ struct StepKernel {
     for (int32_t ca = FP[q0]; ca < cend; ca += kChunk) {
       const int32_t cb = std::min(cend, ca + kChunk);
       const int32_t nt = select_own(std::max(ca, pre), cb, p1, todo);
-      compute_todo(todo, nt, loc, mymax, myarg);
+      compute_todo(todo, nt, by_pair, &loc, mymax, myarg);
       if (ca < pre) {
         // the chunk holds pairs computed before the barrier: every pair of it, in order
         int32_t e = 0;
         for (int32_t c = ca; c < cb; ++c) {
           if (e < nt && todo[e] == c) {
-            if (A[c]) add_pair(c, p1, loc.f1[e], loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
+            if (A[c]) add_pair(c, p1, e, loc, sig, bs);
             ++e;
           } else if (A[c]) {
             add_pair(c, p1, F1[c], T1[c], T2[c], BR[c], ID2[c], sig, bs);
@@ -548,12 +595,12 @@ struct StepKernel {
       while (xi < xn && xl[xi] < cb) {
         const int32_t x = xl[xi];
         for (; e < nt && todo[e] < x; ++e)
-          if (A[todo[e]]) add_pair(todo[e], p1, loc.f1[e], loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
+          if (A[todo[e]]) add_pair(todo[e], p1, e, loc, sig, bs);
         if (A[x]) add_pair(x, p1, F1[x], T1[x], T2[x], BR[x], ID2[x], sig, bs);
         ++xi;
       }
       for (; e < nt; ++e)
-        if (A[todo[e]]) add_pair(todo[e], p1, loc.f1[e], loc.t1[e], loc.t2[e], loc.br[e], loc.id2[e], sig, bs);
+        if (A[todo[e]]) add_pair(todo[e], p1, e, loc, sig, bs);
     }
     integrate_block(b, bs);
     for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
@@ -586,10 +633,8 @@ struct StepKernel {
     // the thread's buffers, on its stack (about 28 KB): the pairs to compute, and the law's outputs
     // of a chunk
     int32_t todo[kChunk];
-    Vec3 lf1[kChunk], lt1[kChunk], lt2[kChunk], lbr[kChunk];
-    double lid2[kChunk];
-    const Outs loc{lf1, lt1, lt2, lbr, lid2, false};
-    const Outs by_pair{F1, T1, T2, BR, ID2, true};
+    ChunkOut loc;
+    const Outs by_pair{F1, T1, T2, BR, ID2};
     int32_t pre = FP[p0];  // the own pairs before this one are computed before the barrier
     // the cross pairs in pair order: listed at the rebuild, or found by a scan
     std::vector<int32_t> scanned;
@@ -603,7 +648,7 @@ struct StepKernel {
       // the cross pairs, then own pairs up to PRE[t], by chunks
       for (int32_t e = 0; e < cnt; e += kChunk) {
         const int32_t m = std::min(kChunk, cnt - e);
-        compute_todo(todo, select_listed(list + e, m, todo), by_pair, mymax, myarg);
+        compute_todo(todo, select_listed(list + e, m, todo), by_pair, nullptr, mymax, myarg);
         // what the owners of the later ranges add: packed in the order they read it
         if (planned)
           for (int32_t q = e; q < e + m; ++q) {
@@ -617,7 +662,7 @@ struct StepKernel {
       }
       if (planned) pre = PRE[t];
       for (int32_t c = FP[p0]; c < pre; c += kChunk)
-        compute_todo(todo, select_own(c, std::min(pre, c + kChunk), p1, todo), by_pair, mymax, myarg);
+        compute_todo(todo, select_own(c, std::min(pre, c + kChunk), p1, todo), by_pair, nullptr, mymax, myarg);
       if (planned) TT[3 * t + 1] = omp_get_wtime();
 #pragma omp barrier
       if (p0 > 0) {
@@ -626,7 +671,7 @@ struct StepKernel {
       }
     }
     int32_t xi = 0;
-    for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, cnt, xi, todo, loc, mymax, myarg);
+    for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, cnt, xi, todo, by_pair, loc, mymax, myarg);
     if (team > 1 && planned) TT[3 * t + 2] = omp_get_wtime();
   }
 };
