@@ -136,6 +136,15 @@ struct ChunkOut {
   }
 };
 
+// A block's stress and stiffness sums while its pairs are summed, in vector registers (the sums of a
+// block run over its contacts in pair order, one after the other: kept in memory, every term waited
+// for the store of the one before). col[c] holds sigma's column c in its first three lanes.
+struct StressSums {
+  d4 col[3] = {splat(0), splat(0), splat(0)};
+  d4 stiff = splat(0);
+  int64_t contacts = 0;
+};
+
 // What the contact law gives back for one pair.
 struct PairOut {
   Vec3 f, tq1, tq2, l;
@@ -199,14 +208,18 @@ struct StepKernel {
   Vec3 ext_mean_acc;
 
   // Stress / stiffness contribution of an active pair (branch l, |l|^2 = d2), added to its i1's
-  // block in pair order.
-  DEM_INLINE void add_stress(const Vec3& f, const Vec3& l, double k, double inv_d2, Mat3& sig, BlockSums& bs) const {
-    sig.noalias() -= f * l.transpose();  // force on 2 is -f
-    bs.contacts++;
+  // block in pair order: sigma(r, c) -= f[r] l[c] (the force on 2 is -f) and stiff[q] += (k / d2)
+  // l[q]^2 l[q]^2, each entry rounded as Eigen's sig -= f l^T and the scalar loop round it.
+  DEM_INLINE void add_stress(const Vec3& f, const Vec3& l, double k, double inv_d2, StressSums& ss) const {
+    const d4 f4{f[0], f[1], f[2], 0.0};
+    ss.col[0] = ss.col[0] - f4 * splat(l[0]);
+    ss.col[1] = ss.col[1] - f4 * splat(l[1]);
+    ss.col[2] = ss.col[2] - f4 * splat(l[2]);
+    ss.contacts++;
     if (need_stiffness) {
-      const Vec3 l2 = l.cwiseProduct(l);
-      const double w = k * inv_d2;
-      for (int q = 0; q < 3; ++q) bs.stiff[q] += w * l2[q] * l2[q];
+      const d4 l4{l[0], l[1], l[2], 0.0};
+      const d4 l2 = l4 * l4;
+      ss.stiff = ss.stiff + (splat(k * inv_d2) * l2) * l2;
     }
   }
 
@@ -542,14 +555,14 @@ struct StepKernel {
 
   // Stress and the sums of one contact (cross pairs add only to their i1; the owner of i2 gathers).
   // The same from entry e of a chunk buffer.
-  DEM_INLINE void add_pair(int32_t c, int32_t p1, int32_t e, const ChunkOut& loc, Mat3& sig, BlockSums& bs) const {
+  DEM_INLINE void add_pair(int32_t c, int32_t p1, int32_t e, const ChunkOut& loc, StressSums& ss) const {
     add_pair(c, p1, ChunkOut::at(loc.f1, e), ChunkOut::at(loc.t1, e), ChunkOut::at(loc.t2, e), ChunkOut::at(loc.br, e),
-             loc.id2[e], sig, bs);
+             loc.id2[e], ss);
   }
   DEM_INLINE void add_pair(int32_t c, int32_t p1, const Vec3& f1, const Vec3& t1, const Vec3& t2, const Vec3& br,
-                           double id2, Mat3& sig, BlockSums& bs) const {
+                           double id2, StressSums& ss) const {
     const PairKey k = K[c];
-    add_stress(f1, br, KN[c], id2, sig, bs);
+    add_stress(f1, br, KN[c], id2, ss);
     AF[k.i1] += f1;
     AT[k.i1] += t1;
     if (k.i2 < p1) {
@@ -569,7 +582,7 @@ struct StepKernel {
     const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
     BlockSums bs{};
     bs.bad_slot = -1;
-    Mat3 sig = Mat3::Zero();
+    StressSums ss;
     const int32_t cend = FP[q1];
     for (int32_t ca = FP[q0]; ca < cend; ca += kChunk) {
       const int32_t cb = std::min(cend, ca + kChunk);
@@ -580,10 +593,10 @@ struct StepKernel {
         int32_t e = 0;
         for (int32_t c = ca; c < cb; ++c) {
           if (e < nt && todo[e] == c) {
-            if (A[c]) add_pair(c, p1, e, loc, sig, bs);
+            if (A[c]) add_pair(c, p1, e, loc, ss);
             ++e;
           } else if (A[c]) {
-            add_pair(c, p1, F1[c], T1[c], T2[c], BR[c], ID2[c], sig, bs);
+            add_pair(c, p1, F1[c], T1[c], T2[c], BR[c], ID2[c], ss);
           }
         }
         while (xi < xn && xl[xi] < cb) ++xi;
@@ -595,15 +608,18 @@ struct StepKernel {
       while (xi < xn && xl[xi] < cb) {
         const int32_t x = xl[xi];
         for (; e < nt && todo[e] < x; ++e)
-          if (A[todo[e]]) add_pair(todo[e], p1, e, loc, sig, bs);
-        if (A[x]) add_pair(x, p1, F1[x], T1[x], T2[x], BR[x], ID2[x], sig, bs);
+          if (A[todo[e]]) add_pair(todo[e], p1, e, loc, ss);
+        if (A[x]) add_pair(x, p1, F1[x], T1[x], T2[x], BR[x], ID2[x], ss);
         ++xi;
       }
       for (; e < nt; ++e)
-        if (A[todo[e]]) add_pair(todo[e], p1, e, loc, sig, bs);
+        if (A[todo[e]]) add_pair(todo[e], p1, e, loc, ss);
     }
     integrate_block(b, bs);
-    for (int q = 0; q < 9; ++q) bs.sigma[q] = sig.data()[q];
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) bs.sigma[r + 3 * c] = ss.col[c][r];  // column-major, as Mat3::data()
+    for (int q = 0; q < 3; ++q) bs.stiff[q] = ss.stiff[q];
+    bs.contacts = ss.contacts;
     BL[b] = bs;
   }
 
