@@ -39,6 +39,7 @@ namespace {
 // add, mul, div and sqrt round the same in a vector lane). tests/unit/test_dem.cpp checks it.
 typedef double d4 __attribute__((vector_size(32)));
 typedef long long m4 __attribute__((vector_size(32)));
+typedef int32_t i4 __attribute__((vector_size(16)));
 constexpr int kLanes = 4;
 
 struct V4 {
@@ -337,7 +338,7 @@ struct StepKernel {
   __attribute__((noinline)) void contact4(const int32_t* cs, int cnt, const Outs& out, ChunkOut* chunk, int32_t base,
                                           double& mymax, long& myarg) const {
     int32_t c4[kLanes], ii[kLanes], jj[kLanes];
-    d4 sx, sy, sz;
+    i4 sxi, syi, szi;  // the shifts as integers, converted four at a time
     m4 wa;
     for (int q = 0; q < kLanes; ++q) {
       const int32_t c = cs[q < cnt ? q : cnt - 1];
@@ -345,11 +346,13 @@ struct StepKernel {
       c4[q] = c;
       ii[q] = k.i1;
       jj[q] = k.i2;
-      sx[q] = k.s[0];
-      sy[q] = k.s[1];
-      sz[q] = k.s[2];
+      sxi[q] = k.s[0];
+      syi[q] = k.s[1];
+      szi[q] = k.s[2];
       wa[q] = A[c] != 0 ? -1 : 0;
     }
+    const d4 sx = __builtin_convertvector(sxi, d4), sy = __builtin_convertvector(syi, d4),
+             sz = __builtin_convertvector(szi, d4);
     const V4 xi = gather(X, ii), xj = gather(X, jj);
     V4 l = xj - xi;
     l.x = l.x + sx * splat(L[0]);
