@@ -580,8 +580,7 @@ struct StepKernel {
   // the block and its reduction record.
   // xl[0..xn): the range's cross pairs in pair order, xi the first not yet summed.
   DEM_INLINE void finish_block(long b, int32_t p1, int32_t pre, const int32_t* xl, int32_t xn, int32_t& xi,
-                               int32_t* todo, const Outs& by_pair, ChunkOut& loc, double& mymax,
-                               long& myarg) const {
+                               int32_t* todo, ChunkOut& loc, double& mymax, long& myarg) const {
     const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
     BlockSums bs{};
     bs.bad_slot = -1;
@@ -590,7 +589,7 @@ struct StepKernel {
     for (int32_t ca = FP[q0]; ca < cend; ca += kChunk) {
       const int32_t cb = std::min(cend, ca + kChunk);
       const int32_t nt = select_own(std::max(ca, pre), cb, p1, todo);
-      compute_todo(todo, nt, by_pair, &loc, mymax, myarg);
+      compute_todo(todo, nt, Outs{}, &loc, mymax, myarg);  // every output into the chunk
       if (ca < pre) {
         // the chunk holds pairs computed before the barrier: every pair of it, in order
         int32_t e = 0;
@@ -690,7 +689,7 @@ struct StepKernel {
       }
     }
     int32_t xi = 0;
-    for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, cnt, xi, todo, by_pair, loc, mymax, myarg);
+    for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, cnt, xi, todo, loc, mymax, myarg);
     if (team > 1 && planned) TT[3 * t + 2] = omp_get_wtime();
   }
 };
