@@ -166,6 +166,7 @@ std::vector<ParticleContactSummary> DemEngine::all_particle_contacts() const {
 }
 
 void DemEngine::sync_to_state() { impl_->sync(); }
+size_t DemEngine::rest_rattlers() { return impl_->rest_rattlers(); }
 const DemTimings& DemEngine::timings() const { return impl_->tm; }
 size_t DemEngine::neighbour_pairs() const { return impl_->key.size(); }
 size_t DemEngine::memory_bytes() const { return impl_->memory(); }

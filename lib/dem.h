@@ -185,6 +185,13 @@ class DemEngine {
   ParticleContactSummary particle_contacts(size_t slot) const;
   std::vector<ParticleContactSummary> all_particle_contacts() const;
 
+  // Set at rest (zero velocity and angular velocity) every particle without an active contact, a
+  // rattler flying through its cage; returns how many there are. Between steps only. Cundall's local
+  // damping acts through a particle's force, so a particle in free flight is never damped, and its
+  // hits on the skeleton keep the unbalanced force of an equilibrium search above its goal long after
+  // the skeleton has stopped (relax.rattler_rest_below).
+  size_t rest_rattlers();
+
   // Write contacts (i1 < i2), stress, unbalanced force and porosity into the State.
   void sync_to_state();
   State& state() { return state_; }

@@ -328,6 +328,20 @@ void DemEngineImpl::sync() {
   st.porosity = st.compute_porosity();
 }
 
+size_t DemEngineImpl::rest_rattlers() {
+  std::vector<uint8_t> touched(P.size(), 0);
+  for (size_t c = 0; c < key.size(); ++c)
+    if (active[c]) touched[key[c].i1] = touched[key[c].i2] = 1;
+  size_t n = 0;
+  for (size_t p = 0; p < P.size(); ++p)
+    if (!touched[p]) {
+      P.velocity[p].setZero();
+      P.angular_velocity[p].setZero();
+      ++n;
+    }
+  return n;
+}
+
 size_t DemEngineImpl::memory() const {
   auto cap = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return cap(inv_mass) + cap(inv_inertia) + cap(disp) + cap(wrapd) + cap(key) + cap(active) + cap(shear) +

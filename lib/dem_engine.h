@@ -117,6 +117,7 @@ class DemEngineImpl {
   void learn_balance();       // pre_extra and pre_pairs from the times of the last step
   void run(int64_t steps);
   ParticleContactSummary summary(size_t p) const;
+  size_t rest_rattlers();     // DemEngine::rest_rattlers
   void sync();
   size_t memory() const;
 

@@ -32,7 +32,7 @@ const std::map<std::string, const char*>& units() {
       {"eroded_mass_step", "kg"}, {"eroded_active_mass", "kg"}, {"eroded_active_mass_step", "kg"},
       {"eroded_count_step", ""},
       // relax
-      {"relax_cycles", ""}, {"relax_removed_drift_velocity", "m s-1"},
+      {"relax_cycles", ""}, {"relax_removed_drift_velocity", "m s-1"}, {"relax_rattler_rests", ""},
       // triaxial (lib/SCHEMA.md, "Data added by triaxial")
       {"triaxial_confining_pressure", "Pa"}, {"triaxial_axis", ""}, {"triaxial_d50", "m"},
       {"triaxial_axial_strain_rate", "s-1"}, {"triaxial_inertial_number_target", ""},

@@ -23,8 +23,10 @@ void CompressParams::declare(ConfigSchema& s) {
 
 void CompressParams::validate() const { validate_declared(*this); }
 
-int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_every, const char* stage) {
+int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_every, const char* stage,
+                            double rattler_rest_below, int64_t* rattler_rests) {
   Progress prog(stage, max_cycles, false);
+  if (rattler_rests) *rattler_rests = 0;
   int64_t done = 0;
   bool reached = false;
   // Stall watch: the mark is the unbalanced force when it last halved (or went below its goal).
@@ -32,7 +34,9 @@ int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_ever
   double mark = std::numeric_limits<double>::infinity();
   int64_t mark_at = 0;
   while (done < max_cycles) {
-    int64_t chunk = std::min<int64_t>(max_cycles - done, std::max<int64_t>(check_every, 2000));
+    // with rattlers set at rest, every check is a chance to do it: chunks of one check
+    const int64_t per = rattler_rest_below > 0 ? check_every : std::max<int64_t>(check_every, 2000);
+    int64_t chunk = std::min<int64_t>(max_cycles - done, per);
     bool r = false;
     done += e.run_until_goal(chunk, check_every, &r);
     char extra[160];
@@ -41,6 +45,10 @@ int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_ever
     // the bar and its ETA follow the distance to the goal that ends this loop, not max_cycles
     prog.update_convergence(done, e.servo_goal_distance(), extra);
     if (r) { reached = true; break; }
+    if (unb < rattler_rest_below) {
+      const size_t k = e.rest_rattlers();
+      if (rattler_rests) *rattler_rests += static_cast<int64_t>(k);
+    }
     if (!(unb > sp.unbalanced_tolerance) || unb <= 0.5 * mark) {
       mark = unb;
       mark_at = done;

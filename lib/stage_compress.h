@@ -39,6 +39,9 @@ CompressReport run_compress(State& s, const DemParams& dem, const ServoParams& s
 
 // Shared by compress, relax, detach: run until the servo's goal (p0 isotropic) is reached or fail
 // with a message naming the stage, the cycle count, the unbalanced force and the stresses.
-int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_every, const char* stage);
+// rattler_rest_below > 0: after every check whose unbalanced force is below it, the particles without
+// a contact are set at rest (DemEngine::rest_rattlers); *rattler_rests (if given) counts them, summed.
+int64_t equilibrate_or_fail(DemEngine& e, int64_t max_cycles, int64_t check_every, const char* stage,
+                            double rattler_rest_below = 0, int64_t* rattler_rests = nullptr);
 
 }  // namespace suff

@@ -20,6 +20,12 @@ void RelaxParams::declare(ConfigSchema& s) {
         "DEM time-step factor of relax alone (as dem.timestep_safety; 0 = dem.timestep_safety); relax is a "
         "search for equilibrium, the experiments' dominant cost, charted by make fidelity (relax_timestep)",
         0.0, 10.0);
+  s.add("relax", "rattler_rest_below", &rattler_rest_below, "1",
+        "at every equilibrium check whose unbalanced force ratio is below this, the particles without a "
+        "contact (rattlers in free flight, which local damping never slows) are set at rest; above it (a "
+        "collapse, the start of the search) nothing is touched; 0 = never; charted by make fidelity "
+        "(relax_rattlers)",
+        0.0, 1.0);
 }
 
 void RelaxParams::validate() const {
@@ -66,9 +72,9 @@ int64_t run_relax(State& s, const DemParams& dem, const ServoParams& servo, cons
   s.scalars["relax_removed_drift_velocity"] = p.remove_drift ? remove_mean_velocity(s.particles) : 0.0;
   DemEngine e(s, law, servo, threads);
   e.set_isotropic_stress_goal(p0);
-  int64_t cycles = 0;
+  int64_t cycles = 0, rests = 0;
   try {
-    cycles = equilibrate_or_fail(e, p.max_cycles, p.check_every, "relax");
+    cycles = equilibrate_or_fail(e, p.max_cycles, p.check_every, "relax", p.rattler_rest_below, &rests);
   } catch (const RuntimeFailure& f) {
     if (!(p.timestep_safety > 0)) throw;
     // the equilibrium search and the DEM checks (stall, blow-up) name dem.timestep_safety; here the
@@ -78,6 +84,7 @@ int64_t run_relax(State& s, const DemParams& dem, const ServoParams& servo, cons
   }
   e.sync_to_state();
   s.scalars["relax_cycles"] = static_cast<double>(cycles);
+  s.scalars["relax_rattler_rests"] = static_cast<double>(rests);
   return cycles;
 }
 

@@ -20,6 +20,14 @@ struct RelaxParams {                  // section "relax"
   int64_t check_every = 200;          // cycles between equilibrium checks
   bool remove_drift = true;           // subtract the mass-weighted mean velocity before relaxing
   double timestep_safety = 0;         // the DEM time-step factor in relax; 0 = dem.timestep_safety
+  // Rattlers at rest in the tail of the search: at every check whose unbalanced force ratio is below
+  // this, the particles without a contact get zero velocity (DemEngine::rest_rattlers). Their flight
+  // is the elastic energy that detach's fluid forces left in their contacts, undamped in free flight;
+  // without it the search waits for their hits on the skeleton to die out. Above it (a collapse, the
+  // start of a search) nothing is touched. 0 = never (the default: the experiments' compaction was
+  // calibrated with the rattlers flying, and with 3e-4 the default experiment no longer collapses;
+  // lib/MODEL.md 4.4).
+  double rattler_rest_below = 0;
   void declare(ConfigSchema& s);
   void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
 };

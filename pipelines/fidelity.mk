@@ -48,6 +48,7 @@ compress_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001 0.00001
 relax_tol_SETTINGS ?= 0.03 0.01 0.003 0.001 0.0003 0.0001 0.00001
 relax_timestep_SETTINGS ?= 0.25 0.5 0.7 1.0 1.4 2.0
 relax_damping_SETTINGS ?= 0.05 0.1 0.2 0.3 0.5 0.7
+relax_rattlers_SETTINGS ?= 0 0.0001 0.0003 0.001 0.003 0.01
 detach_cycles_SETTINGS ?= 100 300 1000 3000 10000 30000
 solver_SETTINGS ?= cholmod amg_1e-3 amg_1e-4 amg_1e-6 amg_1e-8 amg_1e-10 amg_1e-12 cg_1e-6 cg_1e-10
 amg_strength_SETTINGS ?= cholmod 0.08_1 0.2_1 0.3_1 0.5_1 0.3_0.25 0.3_0.5 0.5_0.5
@@ -62,6 +63,7 @@ compress_tol_SETTINGS ?= 0.01 0.001 0.00001
 relax_tol_SETTINGS ?= 0.01 0.001 0.00001
 relax_timestep_SETTINGS ?= 0.5 1.0 2.0
 relax_damping_SETTINGS ?= 0.05 0.2 0.7
+relax_rattlers_SETTINGS ?= 0 0.0003 0.01
 detach_cycles_SETTINGS ?= 100 1000 10000
 solver_SETTINGS ?= cholmod amg_1e-4 amg_1e-8 amg_1e-12
 amg_strength_SETTINGS ?= cholmod 0.08_1 0.3_0.5
@@ -73,7 +75,7 @@ endif
 QS_INERTIAL ?= 0.0001
 TRI := --set triaxial.max_axial_strain=$(TRI_STRAIN)
 
-KNOBS := timestep damping inertial compress_tol relax_tol relax_timestep relax_damping detach_cycles solver amg_strength image_margin coupling \
+KNOBS := timestep damping inertial compress_tol relax_tol relax_timestep relax_damping relax_rattlers detach_cycles solver amg_strength image_margin coupling \
   transport_criterion
 
 timestep_TOOL := triaxial
@@ -101,6 +103,9 @@ relax_timestep_ARGS = --set relax.max_cycles=$(RELAX_CAP) --set relax.timestep_s
 relax_damping_TOOL := relax
 relax_damping_IN := $(B)/transport_loaded.h5
 relax_damping_ARGS = --set relax.max_cycles=$(RELAX_CAP) --set dem.local_damping=$(1)
+relax_rattlers_TOOL := relax
+relax_rattlers_IN := $(B)/transport_loaded.h5
+relax_rattlers_ARGS = --set relax.max_cycles=$(RELAX_CAP) --set relax.rattler_rest_below=$(1)
 detach_cycles_TOOL := detach
 detach_cycles_IN := $(B)/flow.h5
 detach_cycles_ARGS = --set detach.cycles=$(1)
@@ -162,6 +167,11 @@ relax_damping_META := --set analyse.metric=porosity --set analyse.reference=$(OU
   --set "analyse.reference_name=the default damping 0.2" --set analyse.tolerance=0.02 \
   --set "analyse.error_unit=porosity (-)" --set analyse.default_setting=0.2 \
   --set "analyse.note=The base of relax_timestep relaxed with another Cundall damping (in relax alone and at the config's relax factor). Damping is not a numerical knob of a collapse: the less damped skeleton compacts further. On session 14's base n = 0.43 / 0.47 / 0.52 at 0.05 / 0.2 / 0.7 with relax's factor 1.0 (0.42 / 0.48 / 0.53 with 0.5). On a collapsing extraction of the 10000-particle paper run the damping 0.5 or 0.7 let no collapse happen at all (n 0.523 kept against 0.503 at 0.2: data/paper/calibration.md: session 15) though it converges three to six times sooner. The default stays at 0.2 (the paper's and YADE's) with which the strength and compaction targets were calibrated. The tolerance is relax_timestep's."
+relax_rattlers_META := --set analyse.metric=porosity --set analyse.reference=$(OUT)/relax_rattlers/s0.rec \
+  --set "analyse.knob=rattlers at rest in relax" --set analyse.parameter=relax.rattler_rest_below \
+  --set "analyse.reference_name=the search without rests (0)" --set analyse.tolerance=0.02 \
+  --set "analyse.error_unit=porosity (-)" --set analyse.default_setting=0 \
+  --set "analyse.note=Below this unbalanced-force ratio every check of relax sets the particles without a contact at rest (lib/MODEL.md 4.4): Cundall damping never slows a particle in free flight, and the fines that spring out of their contacts when the fluid forces go keep hitting the skeleton. On the 10000-particle paper run of session 18 (seed 1) they held the unbalanced force at 1e-5 to 4e-5 for three quarters of each relax while the porosity stayed constant to 1e-7; with 3e-4 six extractions took 2400-8000 cycles instead of 13000-34200 and ended within 1e-6 of the same porosity, and a collapsing one (i = 3, n 0.532 to 0.510) took 16000 instead of 27200 cycles and ended 8e-6 from it. Setting free particles at rest at every check from the start of the search held that collapse back to n = 0.519: a grain falling through a collapse is free too, so the threshold must stay below the unbalanced force of a collapse (1e-3 and more). The base here collapses in relax; the tolerance is relax_timestep's. One relax is the same, the schedule is not: with 3e-4 the paper run's active erosion before the collapse fell by two thirds and one seed in three, and every seed of make default, no longer collapsed by i = 5 (README, Performance, session 19), so the code and the experiments keep 0 and 3e-4 is the option."
 detach_cycles_META := --set analyse.metric=detached --set analyse.reference=last \
   --set "analyse.knob=detach cycles" --set analyse.parameter=detach.cycles \
   --set "analyse.reference_name=the most cycles swept" --set analyse.tolerance=0.02 \

@@ -16,7 +16,7 @@ EXPECTED = {
     # dimensionless: counts, ratios, indices, gradients, porosities, strains, stress ratios
     **{k: None for k in """unbalanced_force porosity next_id compress_cycles gradient flow_residual hidden_spheres
        pores throats extraction_step extraction_repetition scene_min_critical_gradient throat_pore0 throat_pore1
-       detach_cycles detach_flow_refreshes detached_count transport_path_blocked transport_triangulation_moved flow_triangulation_moved eroded_count_step relax_cycles
+       detach_cycles detach_flow_refreshes detached_count transport_path_blocked transport_triangulation_moved flow_triangulation_moved eroded_count_step relax_cycles relax_rattler_rests
        triaxial_axis triaxial_inertial_number_target triaxial_inertial_number_max triaxial_peak_stress_ratio
        triaxial_peak_axial_strain triaxial_large_strain_stress_ratio triaxial_critical_porosity
        triaxial_initial_porosity triaxial_max_lateral_error triaxial_mean_lateral_error triaxial_median_unbalanced

@@ -5,7 +5,7 @@ source "$(dirname "$0")/lib.sh"
 OUT=$WORK/fid
 make --no-print-directory -j2 -f pipelines/fidelity.mk QUICK=1 OUT=$OUT >"$WORK/make.log" 2>&1 \
   || { tail -30 "$WORK/make.log"; fail "make fidelity-quick failed"; }
-KNOBS="timestep damping inertial compress_tol relax_tol relax_timestep relax_damping detach_cycles solver amg_strength image_margin coupling transport_criterion"
+KNOBS="timestep damping inertial compress_tol relax_tol relax_timestep relax_damping relax_rattlers detach_cycles solver amg_strength image_margin coupling transport_criterion"
 for k in $KNOBS rev dt_map rate_map solver_map; do
   for f in $OUT/$k.csv $OUT/${k}_summary.csv $OUT/$k.png; do [ -s "$f" ] || fail "no $f"; done
   [ "$(head -c 8 $OUT/$k.png | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || fail "$k.png is not a PNG"

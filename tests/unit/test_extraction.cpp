@@ -379,6 +379,68 @@ TEST(Extraction, RelaxFailsEarlyWhenTheUnbalancedForceStalls) {
   EXPECT_LT(u.unbalanced_force, ok.unbalanced_tolerance);
 }
 
+TEST(Extraction, RestRattlersStopsExactlyTheParticlesWithoutAContact) {
+  State s = compressed_sample();
+  DemEngine e(s, sample_dem(), ServoParams(), 1);
+  e.run(1);  // the contact flags of a step
+  Particles& P = e.state().particles;
+  for (size_t i = 0; i < P.size(); ++i) {
+    P.velocity[i] = Vec3(1e-3 * (i % 7 + 1), -2e-3, 3e-3);
+    P.angular_velocity[i] = Vec3(0.1, 0.2 * (i % 3 + 1), -0.3);
+  }
+  const Particles before = P;
+  const auto z = e.all_particle_contacts();
+  size_t free = 0;
+  for (const auto& c : z) free += c.contact_count == 0;
+  ASSERT_GT(free, 0u) << "the sample needs rattlers for this test";
+  ASSERT_LT(free, P.size());
+  EXPECT_EQ(e.rest_rattlers(), free);
+  for (size_t i = 0; i < P.size(); ++i) {
+    if (z[i].contact_count == 0) {
+      EXPECT_EQ(P.velocity[i], Vec3::Zero()) << i;
+      EXPECT_EQ(P.angular_velocity[i], Vec3::Zero()) << i;
+    } else {
+      EXPECT_EQ(P.velocity[i], before.velocity[i]) << i;
+      EXPECT_EQ(P.angular_velocity[i], before.angular_velocity[i]) << i;
+    }
+  }
+}
+
+TEST(Extraction, RelaxSetsRattlersAtRestOnlyInTheTailOfTheSearch) {
+  // Rattlers shot through their cages (the energy detach's fluid forces leave in their contacts):
+  // without rests the search waits for their hits on the skeleton to die out. With rests below
+  // 3e-4 it ends sooner at the same porosity; with the threshold below the goal nothing is touched
+  // and the run is bitwise the one without rests.
+  State s0 = compressed_sample();
+  const auto z = s0.contacts.per_particle(s0.particles.size());
+  size_t shot = 0;
+  for (size_t i = 0; i < z.size(); ++i)
+    if (z[i] == 0) {
+      const double a = 2.399963 * static_cast<double>(i);  // spread directions
+      s0.particles.velocity[i] = 0.05 * Vec3(std::cos(a), std::sin(a), std::cos(0.5 * a)).normalized();
+      ++shot;
+    }
+  ASSERT_GT(shot, 0u);
+  ServoParams sp;
+  sp.unbalanced_tolerance = 1e-5;
+  RelaxParams off, on, below_goal;
+  off.rattler_rest_below = 0;
+  on.rattler_rest_below = 3e-4;
+  below_goal.rattler_rest_below = 1e-6;
+  State a = s0, b = s0, c = s0;
+  const int64_t na = run_relax(a, sample_dem(), sp, off, 1);
+  const int64_t nb = run_relax(b, sample_dem(), sp, on, 1);
+  const int64_t nc = run_relax(c, sample_dem(), sp, below_goal, 1);
+  EXPECT_EQ(a.scalars.at("relax_rattler_rests"), 0.0);
+  EXPECT_GT(b.scalars.at("relax_rattler_rests"), 0.0);
+  EXPECT_EQ(c.scalars.at("relax_rattler_rests"), 0.0);
+  EXPECT_LT(2 * nb, na) << "with rests " << nb << " cycles, without " << na;
+  EXPECT_NEAR(b.porosity, a.porosity, 1e-4);
+  EXPECT_LT(b.unbalanced_force, sp.unbalanced_tolerance);
+  EXPECT_EQ(nc, na);
+  for (size_t i = 0; i < a.particles.size(); ++i) ASSERT_EQ(c.particles.position[i], a.particles.position[i]) << i;
+}
+
 TEST(Extraction, RelaxFailsClearlyWithoutEnoughCycles) {
   State s = compressed_sample();
   // Disturb the sample: remove a quarter of the particles, then allow only 10 cycles.
