@@ -201,7 +201,7 @@ struct StepKernel {
   uint8_t* XA;
   // constants of the step
   Vec3 L, er, scale, Lnew;
-  double dt, ratio, eta, coh, tphi, atw, eta_tw, thr_lo, lam;
+  double dt, ratio, eta, coh, tphi, atw, eta_tw, thr_lo, lam, two_young, alpha_r;
   bool with_twist, need_stiffness, scalar_kernel;
   bool keep_f1;  // every contact's force on 1 into F1 (the last step of a run: the observables read it)
   const std::vector<Vec3>* E;  // external forces, nullptr = none
@@ -366,7 +366,8 @@ struct StepKernel {
     const d4 inv_d = splat(1.0) / d;
     const V4 n = l * inv_d;
     const d4 dn = rs - d;
-    const d4 knc = gather(KN, c4);
+    // the pair's stiffnesses from the radii, rounded as contact_stiffness rounds the stored KN, KR
+    const d4 knc = ((splat(two_young) * ri) * rj) / rs;
     const d4 fn = knc * dn;
     const d4 rmin = rj < ri ? rj : ri;
     const d4 S = coh > 0 ? (splat(coh) * rmin) * rmin : splat(0.0);
@@ -394,7 +395,8 @@ struct StepKernel {
     V4 mr = rotate_into_plane4(mr0, n);
     const V4 dw = (wj - wi) * vdt;
     const V4 dr = dw - dot(dw, n) * n;
-    mr = mr + gather(KR, c4) * dr;
+    const d4 krc = ((splat(alpha_r) * (splat(ratio) * knc)) * ri) * rj;
+    mr = mr + krc * dr;
     mr = cap_magnitude4(mr, (fcap * splat(eta)) * rmin);
     const V4 f = fs - fn * n;
     const V4 nxf = cross(n, fs);
@@ -736,6 +738,8 @@ void DemEngineImpl::step_fused() {
   k.er = st.cell.strain_rate;
   k.dt = st.time_step;
   k.ratio = prm.stiffness_ratio;
+  k.two_young = 2.0 * prm.young_modulus;
+  k.alpha_r = prm.rolling_stiffness;
   k.eta = prm.rolling_friction;
   k.coh = prm.cohesion;
   k.tphi = tan_phi;
