@@ -2,9 +2,10 @@
 // Usage: build/bench/bench_dem [--state STATE.h5]... [N ...]   (default 5000 20000)
 // --state: a dense packing made by the tools (bin/pack + bin/compress); `make bench` uses these.
 // Environment: BENCH_ONE_THREAD=1 skips the 2-thread run; BENCH_TWIST=<alpha_tw> turns the twisting
-// moment on (dem.twisting_stiffness); BENCH_ROUNDS=<k> (default 3): k rounds of a 1-thread and a
-// 2-thread run, alternating, so that the ratio is taken side by side on a shared machine, whose load
-// changes within minutes; the table gives the medians of the rounds and the ratios' range.
+// moment on (dem.twisting_stiffness); BENCH_SKIN=<s> sets the Verlet skin (dem.verlet_skin);
+// BENCH_ROUNDS=<k> (default 3): k rounds of a 1-thread and a 2-thread run, alternating, so that the
+// ratio is taken side by side on a shared machine, whose load changes within minutes; the table gives
+// the medians of the rounds and the ratios' range.
 // The packing (N spheres, PSD linear by mass between d = 0.15 mm and 3d, isotropic compression to
 // 100 kPa with friction 0) is prepared once and cached in build/bench_dem_<N>.bin; N = 4 M with
 // M >= 5000 is made by tiling the packing of M spheres 2 x 2 x 1 (periodic copies).
@@ -141,6 +142,8 @@ Result time_it(const State& s0, int threads, int64_t k) {
   DemParams p;  // real friction (30 deg) and rolling resistance
   // BENCH_TWIST=<alpha_tw>: with the twisting moment (the experiments use 2), to chart its cost
   if (const char* t = std::getenv("BENCH_TWIST")) p.twisting_stiffness = std::atof(t);
+  // BENCH_SKIN=<fraction of the mean radius>: the Verlet skin (dem.verlet_skin), to chart its cost
+  if (const char* t = std::getenv("BENCH_SKIN")) p.verlet_skin = std::atof(t);
   ServoParams sp;
   DemEngine e(s, p, sp, threads);
   e.run(50);  // warm up: contacts form
