@@ -24,9 +24,8 @@ struct RelaxParams {                  // section "relax"
   // this, the particles without a contact get zero velocity (DemEngine::rest_rattlers). Their flight
   // is the elastic energy that detach's fluid forces left in their contacts, undamped in free flight;
   // without it the search waits for their hits on the skeleton to die out. Above it (a collapse, the
-  // start of a search) nothing is touched. 0 = never (the default: the experiments' compaction was
-  // calibrated with the rattlers flying, and with 3e-4 the default experiment no longer collapses;
-  // lib/MODEL.md 4.4).
+  // start of a search) nothing is touched. 0 = never, the code default; data/default and data/paper
+  // set 3e-4 since session 20, with their scale refitted for it (lib/MODEL.md 4.4).
   double rattler_rest_below = 0;
   void declare(ConfigSchema& s);
   void validate() const;  // the declared ranges and choices (validate_declared); throws ConfigError
