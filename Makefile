@@ -14,7 +14,9 @@ CXX      ?= g++
 # -march=x86-64-v3: AVX2 + FMA, on every x86-64 machine of this kind (about 20 % faster DEM steps,
 # measured with build/bench/bench_dem); `make ARCH=` builds for any x86-64. No FMA contraction:
 # fused and unfused code paths would round differently, and the 1- and 2-thread DEM paths must agree
-# bit for bit.
+# bit for bit. The DEM's contact law has a second kernel of eight lanes compiled for x86-64-v4
+# (AVX-512) by a `#pragma GCC target` region of lib/dem_step.cpp, whatever ARCH is; it runs only
+# where the CPU has AVX-512 (dem.kernel) and gives the same bits.
 ARCH     ?= -march=x86-64-v3 -ffp-contract=off
 OPT      ?= -O3 $(ARCH)
 CXXFLAGS ?= $(OPT) -g -std=c++17 -Wall -Wextra -Wpedantic -Wno-unused-parameter -fopenmp -MMD -MP

@@ -41,9 +41,10 @@ void DemParams::declare(ConfigSchema& s) {
   s.add(d, "cohesion", &cohesion, "Pa",
         "temporary adhesion: bonded contacts hold tension up to cohesion*min(R1,R2)^2 (0 = none)", 0.0, kInf);
   s.add(d, "kernel", &kernel,
-        "contact law kernel: vector (four pairs per SIMD batch) or scalar (pair by pair, the reference); "
+        "contact law kernel: vector8 (eight pairs per AVX-512 batch), vector4 (four per batch), scalar "
+        "(pair by pair, the reference), or vector (vector8 where the CPU has AVX-512, else vector4); "
         "bitwise the same results",
-        {"vector", "scalar"});
+        {"vector", "vector8", "vector4", "scalar"});
   s.add(d, "min_particles", &min_particles, "",
         "the DEM stages refuse a state with fewer particles than this (a periodic sample needs many; the "
         "REV of the fidelity charts, thousands)",

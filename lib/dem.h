@@ -76,8 +76,10 @@ struct DemParams {
   // Pa. Temporary adhesion (moist tamping): a contact that forms is bonded, it carries tension up
   // to cohesion * min(R1,R2)^2 and breaks (contact lost) beyond. 0 = no cohesion (paper's law).
   double cohesion = 0;
-  // How the contact law runs: "vector" computes four pairs at once in SIMD lanes, "scalar" one by
-  // one (the reference); both give bitwise the same results.
+  // How the contact law runs: "vector8" computes eight pairs at once in AVX-512 lanes, "vector4"
+  // four (AVX2 lanes in the default build), "scalar" one by one (the reference); "vector" is
+  // vector8 where the CPU has AVX-512 (x86-64-v4) and vector4 elsewhere. All give bitwise the same
+  // results.
   std::string kernel = "vector";
   // A sample: the DEM stages (compress, relax, detach, triaxial) refuse a state with fewer particles.
   int64_t min_particles = 20;
@@ -205,6 +207,10 @@ class DemEngine {
   State& state_;
   std::unique_ptr<DemEngineImpl> impl_;
 };
+
+// Whether this CPU runs dem.kernel `kernel` (vector8 needs AVX-512, x86-64-v4; the others run
+// everywhere).
+bool dem_kernel_available(const std::string& kernel);
 
 // Mass-weighted mean-force removal, the one rule used by the engine (set_external_forces with
 // remove_mean) and by whoever needs the forces as applied (the detachment check): particle i gets

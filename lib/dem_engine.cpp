@@ -34,6 +34,11 @@ DemEngineImpl::DemEngineImpl(State& s, const DemParams& p, const ServoParams& sp
 
 void DemEngineImpl::derive() {
   const size_t n = P.size();
+  if (!dem_kernel_available(prm.kernel))
+    throw ConfigError("dem.kernel = " + prm.kernel +
+                      ": this CPU has no AVX-512 (x86-64-v4); use vector (the widest kernel the CPU runs), "
+                      "vector4 or scalar");
+  lanes = prm.kernel == "vector8" || (prm.kernel == "vector" && dem_kernel_available("vector8")) ? 8 : 4;
   tan_phi = std::tan(prm.friction_angle * M_PI / 180.0);
   rmax = 0;
   double rsum = 0;

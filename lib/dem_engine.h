@@ -1,7 +1,9 @@
 // DEM engine internals (dem layer, NOT for callers: use dem.h). The state behind DemEngine and the
 // files that work on it:
 //   dem_engine.cpp  construction, contact loading, Verlet list rebuild, contact summaries, sync
-//   dem_step.cpp    the step kernel: fused forces + gather + integration, then the end of the step
+//   dem_step.cpp    the step kernel: fused forces + gather + integration, then the end of the step;
+//                   its code is dem_step_kernel.inc, compiled there once per lane count (4, and 8
+//                   for AVX-512), the one the CPU runs chosen by derive() (dem.kernel)
 //   dem_servo.cpp   the per-axis stress / strain-rate servo and its goals
 //   dem_checks.cpp  input checks, blow-up (overlap, non-finite, energy), equilibrium (unbalanced
 //                   force, servo goal reached)
@@ -51,6 +53,7 @@ class DemEngineImpl {
   DemParams prm;
   ServoParams sprm;
   int nt = 1;
+  int lanes = 4;  // the vector kernel's lanes (8: AVX-512, dem.kernel vector or vector8), set by derive()
 
   // derived constants
   double tan_phi = 0, skin_abs = 0, rmax = 0, cutoff = 0;

@@ -658,8 +658,9 @@ TEST(DemServo, MixedAxesTriaxialLoading) {
   EXPECT_GT(s.cell.strain_rate[0], 0);  // lateral extension under axial compression
 }
 
-// The vector kernel (four pairs per SIMD batch, the default) against the scalar reference kernel
-// (contact_law.h pair by pair), and the thread counts against each other, bitwise: a sample of
+// The vector kernels (eight pairs per AVX-512 batch where the CPU has it, four per batch) against
+// the scalar reference kernel (contact_law.h pair by pair), and the thread counts against each
+// other, bitwise: a sample of
 // 1,200 spheres (five blocks of particles, so that 2 and 3 threads get ranges with pairs reaching
 // into later ranges and own pairs computed before the barrier) compressed fast from loose, with
 // sliding, capped rolling and capped twisting moments, and a second law with cohesion under
@@ -701,8 +702,13 @@ TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
   for (const auto& [p, rate] : {std::make_pair(twist, -20.0), std::make_pair(coh, 20.0)}) {
     std::vector<ParticleContactSummary> ref_sum, sum;
     const State ref = kernel_run(s0, p, "scalar", 1, rate, &ref_sum);
-    for (const auto& [kernel, threads] : {std::make_pair(std::string("vector"), 1), std::make_pair(std::string("vector"), 2),
-                                          std::make_pair(std::string("vector"), 3), std::make_pair(std::string("scalar"), 2)}) {
+    std::vector<std::pair<std::string, int>> runs;
+    for (const std::string k : {"vector4", "vector8", "vector"})
+      if (dem_kernel_available(k))
+        for (int threads = 1; threads <= 3; ++threads) runs.emplace_back(k, threads);
+    runs.emplace_back("scalar", 2);
+    if (!dem_kernel_available("vector8")) std::printf("this CPU has no AVX-512: kernel vector8 not checked\n");
+    for (const auto& [kernel, threads] : runs) {
       SCOPED_TRACE(kernel + " kernel, " + std::to_string(threads) + " threads, cohesion " + std::to_string(p.cohesion));
       const State s = kernel_run(s0, p, kernel, threads, rate, &sum);
       expect_bitwise_equal(ref, s);
@@ -743,4 +749,23 @@ TEST(DemKernel, KernelChoiceIsChecked) {
   DemParams p;
   p.kernel = "simd";
   EXPECT_THROW(p.validate(), ConfigError);
+  for (const std::string k : {"vector", "vector8", "vector4", "scalar"}) {
+    p.kernel = k;
+    EXPECT_NO_THROW(p.validate()) << k;
+  }
+}
+
+// The AVX-512 kernel asked for on a CPU without AVX-512: a clear refusal naming the key, not an
+// illegal instruction.
+TEST(DemKernel, Vector8RefusedWithoutAvx512) {
+  if (dem_kernel_available("vector8")) GTEST_SKIP() << "this CPU has AVX-512";
+  State s = random_loose_packing(200, 2e-4, 6e-4, 0.52, 3);
+  DemParams p;
+  p.kernel = "vector8";
+  try {
+    DemEngine e(s, p, ServoParams(), 1);
+    FAIL() << "vector8 accepted without AVX-512";
+  } catch (const ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("dem.kernel"), std::string::npos) << err.what();
+  }
 }
