@@ -19,9 +19,11 @@ struct V4 {
   dv x, y, z;
 };
 DEM_INLINE dv splat(double v) {
-  dv r;
-  for (int q = 0; q < kLanes; ++q) r[q] = v;
-  return r;
+#if SUFF_LANES == 8
+  return dv{v, v, v, v, v, v, v, v};
+#else
+  return dv{v, v, v, v};
+#endif
 }
 DEM_INLINE dv vsqrt(dv a) {
 #if SUFF_LANES == 8
@@ -53,9 +55,11 @@ DEM_INLINE V4 gather(const Vec3* a, const int32_t* idx) {
   return r;
 }
 DEM_INLINE dv gather(const double* a, const int32_t* idx) {
-  dv r;
-  for (int q = 0; q < kLanes; ++q) r[q] = a[idx[q]];
-  return r;
+#if SUFF_LANES == 8
+  return dv{a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]], a[idx[4]], a[idx[5]], a[idx[6]], a[idx[7]]};
+#else
+  return dv{a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]]};
+#endif
 }
 DEM_INLINE Vec3 lane(const V4& a, int q) { return Vec3(a.x[q], a.y[q], a.z[q]); }
 

@@ -3,6 +3,7 @@
 // --state: a dense packing made by the tools (bin/pack + bin/compress); `make bench` uses these.
 // Environment: BENCH_ONE_THREAD=1 skips the 2-thread run; BENCH_TWIST=<alpha_tw> turns the twisting
 // moment on (dem.twisting_stiffness); BENCH_SKIN=<s> sets the Verlet skin (dem.verlet_skin);
+// BENCH_KERNEL=<k> sets the contact law's kernel (dem.kernel: vector, vector8, vector4, scalar);
 // BENCH_ROUNDS=<k> (default 3): k rounds of a 1-thread and a 2-thread run, alternating, so that the
 // ratio is taken side by side on a shared machine, whose load changes within minutes; the table gives
 // the medians of the rounds and the ratios' range.
@@ -144,6 +145,8 @@ Result time_it(const State& s0, int threads, int64_t k) {
   if (const char* t = std::getenv("BENCH_TWIST")) p.twisting_stiffness = std::atof(t);
   // BENCH_SKIN=<fraction of the mean radius>: the Verlet skin (dem.verlet_skin), to chart its cost
   if (const char* t = std::getenv("BENCH_SKIN")) p.verlet_skin = std::atof(t);
+  // BENCH_KERNEL=<vector|vector8|vector4|scalar>: the contact law's kernel (dem.kernel), to chart its cost
+  if (const char* t = std::getenv("BENCH_KERNEL")) p.kernel = t;
   ServoParams sp;
   DemEngine e(s, p, sp, threads);
   e.run(50);  // warm up: contacts form
