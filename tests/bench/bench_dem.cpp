@@ -3,6 +3,10 @@
 // --state: a dense packing made by the tools (bin/pack + bin/compress); `make bench` uses these.
 // Environment: BENCH_ONE_THREAD=1 skips the 2-thread run; BENCH_TWIST=<alpha_tw> turns the twisting
 // moment on (dem.twisting_stiffness); BENCH_SKIN=<s> sets the Verlet skin (dem.verlet_skin);
+// Each round also times an arithmetic loop on one and two threads before and after its 2-thread
+// run (ceiling_ratio): the two-thread ratio the machine itself gives at that moment; and the time a
+// cache line takes from one thread to the other (handoff_ns), which the pairs across the threads'
+// ranges pay.
 // BENCH_KERNEL=<k> sets the contact law's kernel (dem.kernel: vector, vector8, vector4, scalar);
 // BENCH_ROUNDS=<k> (default 3): k rounds of a 1-thread and a 2-thread run, alternating, so that the
 // ratio is taken side by side on a shared machine, whose load changes within minutes; the table gives
@@ -13,6 +17,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <ctime>
 #include <cstdlib>
@@ -131,6 +136,53 @@ long rss_kb() {
   return -1;
 }
 
+// The machine's own two-thread ratio at this moment: the same arithmetic (independent chains of
+// multiply-adds, no memory traffic, no synchronisation but the join) on one thread, then split
+// over two. On a quiet machine it is 2; when the host takes the second core away part of the time
+// it falls (1.2-2.0 within a minute on this one), and the DEM's ratio cannot be above it.
+double ceiling_ratio() {
+  const long work = 60000000;  // about 0.1 s on one thread
+  double t[2] = {0, 0};
+  for (int threads = 1; threads <= 2; ++threads) {
+    double sink = 0;
+    const double t0 = omp_get_wtime();
+#pragma omp parallel num_threads(threads) reduction(+ : sink)
+    {
+      double x = 1.0 + 1e-9 * omp_get_thread_num();
+      const long mine = work / omp_get_num_threads();
+      for (long i = 0; i < mine; ++i) x = x * 1.0000001 + 1e-9;
+      sink += x;
+    }
+    t[threads - 1] = omp_get_wtime() - t0;
+    if (sink == 0) std::printf(" ");  // keeps the loop
+  }
+  return t[0] / t[1];
+}
+
+// The time one thread's store takes to reach the other (ns): a flag handed back and forth between
+// two threads, one cache line. Same chip: tens of ns; the two cores of this VM 160-220 ns when
+// measured (they sit far apart on the host), which is what every pair reaching across the two
+// threads' ranges pays on its scattered reads.
+double handoff_ns() {
+  std::atomic<int> flag{0};
+  const int rounds = 20000;
+  double t = 0;
+#pragma omp parallel num_threads(2)
+  {
+    const int me = omp_get_thread_num();
+#pragma omp barrier
+    const double t0 = omp_get_wtime();
+    for (int i = 0; i < rounds; ++i) {
+      const int mine = 2 * i + me;
+      while (flag.load(std::memory_order_acquire) != mine) {
+      }
+      flag.store(mine + 1, std::memory_order_release);
+    }
+    if (me == 0) t = omp_get_wtime() - t0;
+  }
+  return t / (2.0 * rounds) * 1e9;
+}
+
 struct Result {
   double ns = 0, cpu_ns = 0, zc = 0, bytes = 0, pairs = 0;
   DemTimings tm;
@@ -198,10 +250,12 @@ int main(int argc, char** argv) {
     const bool one = std::getenv("BENCH_ONE_THREAD") != nullptr;
     const int rounds = std::getenv("BENCH_ROUNDS") ? std::max(1, std::atoi(std::getenv("BENCH_ROUNDS"))) : 3;
     std::vector<Result> a, b;
-    std::vector<double> ratio;
+    std::vector<double> ratio, ceiling, handoff;
     for (int q = 0; q < rounds; ++q) {
       a.push_back(time_it(s, 1, k));
+      if (!one) ceiling.push_back(ceiling_ratio()), handoff.push_back(handoff_ns());
       b.push_back(one ? a.back() : time_it(s, 2, k));
+      if (!one) ceiling.back() = std::min(ceiling.back(), ceiling_ratio());  // before and after the 2-thread run
       ratio.push_back(a.back().ns / b.back().ns);
     }
     const auto by_ns = [](const Result& x, const Result& y) { return x.ns < y.ns; };
@@ -218,6 +272,17 @@ int main(int argc, char** argv) {
                 r1.bytes, rss_kb());
     std::printf("    %d alternating rounds: 1t %.1f-%.1f ns, 2t %.1f-%.1f ns, speedup of a round %.2f-%.2f\n", rounds,
                 a_lo->ns, a_hi->ns, b_lo->ns, b_hi->ns, *q_lo, *q_hi);
+    if (!one) {
+      std::vector<double> eff(ratio.size());
+      for (size_t q = 0; q < ratio.size(); ++q) eff[q] = ratio[q] / ceiling[q];
+      const auto [c_lo, c_hi] = std::minmax_element(ceiling.begin(), ceiling.end());
+      const auto [e_lo, e_hi] = std::minmax_element(eff.begin(), eff.end());
+      const auto [h_lo, h_hi] = std::minmax_element(handoff.begin(), handoff.end());
+      std::printf("    the machine's own two-thread ratio in those rounds (an arithmetic loop without memory traffic, "
+                  "the lower of before and after the 2-thread run): %.2f-%.2f; the DEM's ratio over it %.2f-%.2f; "
+                  "a cache line handed between the two threads: %.0f-%.0f ns\n",
+                  *c_lo, *c_hi, *e_lo, *e_hi, *h_lo, *h_hi);
+    }
     for (const Result* r : {&r1, &r2}) {
       const double tot = r->tm.forces + r->tm.integrate + r->tm.neighbours;
       std::printf("    %s: %lld steps; forces+gather+integrate %.0f%%, reduce/servo/checks %.0f%%, "
