@@ -242,8 +242,25 @@ void DemEngineImpl::balance_threads() {
     }
   }
   if (nt > 1) gather_start[n] = slots;
-  cross_slot.resize(cross_pairs.size());
-  for (size_t e = 0; e < cross_pairs.size(); ++e) cross_slot[e] = slot_of[cross_pairs[e]];
+  // the order of computing them, with their packed and halo slots
+  halo_slot.assign(nt > 1 ? n : 0, -1);
+  for (int32_t c : cross_pairs) halo_slot[key[c].i2] = 0;
+  int32_t halos = 0;
+  for (long p = 0; p < static_cast<long>(halo_slot.size()); ++p)
+    if (halo_slot[p] == 0) halo_slot[p] = ++halos;  // 1-based while marking, 0-based below
+  for (int32_t& h : halo_slot) h -= 1;
+  cross_order = cross_pairs;
+  for (int t = 0; t < nt; ++t)
+    std::sort(cross_order.begin() + cross_start[t], cross_order.begin() + cross_start[t + 1],
+              [this](int32_t a, int32_t b) { return key[a].i2 != key[b].i2 ? key[a].i2 < key[b].i2 : a < b; });
+  cross_order_slot.resize(cross_order.size());
+  cross_order_halo.resize(cross_order.size());
+  for (size_t e = 0; e < cross_order.size(); ++e) {
+    cross_order_slot[e] = slot_of[cross_order[e]];
+    cross_order_halo[e] = halo_slot[key[cross_order[e]].i2];
+  }
+  halo.assign(3 * static_cast<size_t>(halos), Vec3::Zero());
+  fill_halo();
   packed_f.assign(slots, Vec3::Zero());
   packed_t.assign(slots, Vec3::Zero());
   packed_active.assign(slots, 0);
@@ -254,6 +271,16 @@ void DemEngineImpl::balance_threads() {
   if (pre_extra.size() != static_cast<size_t>(nt)) pre_extra.assign(nt, 0);
   thread_times.assign(3 * nt, 0);
   learn_balance();
+}
+
+void DemEngineImpl::fill_halo() {
+  for (size_t p = 0; p < halo_slot.size(); ++p) {
+    const int32_t h = halo_slot[p];
+    if (h < 0) continue;
+    halo[3 * static_cast<size_t>(h)] = P.position[p];
+    halo[3 * static_cast<size_t>(h) + 1] = P.velocity[p];
+    halo[3 * static_cast<size_t>(h) + 2] = P.angular_velocity[p];
+  }
 }
 
 void DemEngineImpl::learn_balance() {
@@ -286,6 +313,7 @@ void DemEngineImpl::learn_balance() {
 }
 
 void DemEngineImpl::run(int64_t steps) {
+  fill_halo();
   for (int64_t s = 0; s < steps; ++s) {
     keep_forces = s == steps - 1;  // the observables after run() read every contact's force
     step_fused();
@@ -352,8 +380,9 @@ size_t DemEngineImpl::memory() const {
   return cap(inv_mass) + cap(inv_inertia) + cap(disp) + cap(wrapd) + cap(key) + cap(active) + cap(shear) +
          cap(roll) + cap(twist) + cap(f1) + cap(t1) + cap(t2) + cap(branch) + cap(kn) + cap(kr) + cap(adj_start) + cap(first_pair) +
          cap(adj) + cap(blocks) + cap(scratch) + cap(acc_f) + cap(acc_t) + cap(branch_inv_d2) + cap(cross_pairs) +
-         cap(cross_start) + cap(pre_pairs) + cap(cross_slot) + cap(gather_start) + cap(packed_f) + cap(packed_t) +
-         cap(packed_active);
+         cap(cross_start) + cap(pre_pairs) + cap(gather_start) + cap(packed_f) + cap(packed_t) +
+         cap(packed_active) + cap(cross_order) + cap(cross_order_slot) + cap(cross_order_halo) + cap(halo_slot) +
+         cap(halo);
 }
 
 }  // namespace suff

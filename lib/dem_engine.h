@@ -84,9 +84,21 @@ class DemEngineImpl {
   std::vector<double> pre_extra, pre_base;
   std::vector<double> thread_times;  // per thread and step: start, barrier, end (omp_get_wtime)
   // The cross pairs' contributions to their i2, packed by their owner before the barrier in the
-  // order the owner of i2 adds them after it: cross pair cross_pairs[e] goes to slot
-  // cross_slot[e]; particle p (of a later range) reads the slots [gather_start[p], gather_start[p + 1]).
-  std::vector<int32_t> cross_slot, gather_start;
+  // order the owner of i2 adds them after it: cross pair cross_order[e] goes to slot
+  // cross_order_slot[e]; particle p (of a later range) reads the slots [gather_start[p], gather_start[p + 1]).
+  std::vector<int32_t> gather_start;
+  // The order in which thread t computes its cross pairs before the barrier: the same pairs sorted
+  // by (i2, pair), cross_order[cross_start[t] .. cross_start[t + 1]), with their packed slots
+  // (ascending: the slots follow i2, then key order) and their i2's halo slots. The halo: a copy of
+  // the position, velocity and spin of every particle that is the i2 of a cross pair, by slot
+  // (halo_slot[p], -1 for the others; slots ascending with p), as halo[3 s], halo[3 s + 1],
+  // halo[3 s + 2]; written by the particle's owner as it integrates, read by the earlier threads
+  // before the barrier. So everything that crosses from one core to the other is read and written
+  // in order, a stream the prefetchers follow, instead of scattered lines of X, V and W (measured:
+  // a cache line takes 160-220 ns between this VM's two cores). Values are exact copies: no result
+  // changes.
+  std::vector<int32_t> cross_order, cross_order_slot, cross_order_halo, halo_slot;
+  std::vector<Vec3> halo;
   std::vector<Vec3> packed_f, packed_t;
   std::vector<uint8_t> packed_active;
   std::vector<Vec3> acc_f, acc_t;       // per particle: force / torque sums of the step (zero between steps)
@@ -118,6 +130,8 @@ class DemEngineImpl {
   long block_first_pair(long b) const;  // the first pair of block b (its i1 in the block or later)
   void balance_threads();     // thread_blocks, cross pairs and pre_base from the pair counts
   void learn_balance();       // pre_extra and pre_pairs from the times of the last step
+  void fill_halo();           // the halo from X, V, W (at each rebuild and each run(): a caller may
+                              // have changed the particles between runs)
   void run(int64_t steps);
   ParticleContactSummary summary(size_t p) const;
   size_t rest_rattlers();     // DemEngine::rest_rattlers

@@ -123,7 +123,11 @@ struct StepData {
   const int32_t* CP;   // the cross pairs of thread t: CP[CS[t] .. CS[t + 1])
   const int32_t* CS;
   double* TT;          // per thread: start, barrier and end times of the step
-  const int32_t* XS;   // slot of cross pair CP[e] in the packed arrays
+  const int32_t* CPO;  // the cross pairs in the order they are computed (by i2): CPO[CS[t] .. CS[t + 1])
+  const int32_t* XSO;  // slot of cross pair CPO[e] in the packed arrays
+  const int32_t* CJO;  // halo slot of CPO[e]'s i2
+  const int32_t* HS;   // particle p's halo slot (-1: none; nullptr with one thread)
+  Vec3* HALO;          // position, velocity, spin of halo slot h at 3 h, 3 h + 1, 3 h + 2
   const int32_t* GS;   // particle p's packed slots: [GS[p], GS[p + 1])
   Vec3* XF;            // packed per cross pair: force on 1, torque on 2, contact flag
   Vec3* XT;
@@ -229,7 +233,11 @@ void DemEngineImpl::step_fused() {
   k.CP = cross_pairs.data();
   k.CS = cross_start.data();
   k.TT = thread_times.data();
-  k.XS = cross_slot.data();
+  k.CPO = cross_order.data();
+  k.XSO = cross_order_slot.data();
+  k.CJO = cross_order_halo.data();
+  k.HS = halo_slot.empty() ? nullptr : halo_slot.data();
+  k.HALO = halo.data();
   k.GS = gather_start.data();
   k.XF = packed_f.data();
   k.XT = packed_t.data();

@@ -227,9 +227,11 @@ struct StepKernel : StepData {
   // cs[cnt - 1] and store no state; into a chunk every lane stores its outputs, one vector store per
   // component (base is a multiple of kLanes), and only the contacts' entries are read. Not inlined:
   // one compiled copy serves both phases.
+  // halo: the halo slots of the pairs' i2, whose position, velocity and spin are then read from the
+  // halo (bitwise copies of X, V, W); nullptr: from X, V, W.
   __attribute__((noinline)) void contact4(const int32_t* cs, int cnt, const Outs& out, ChunkOut* chunk, int32_t base,
-                                          double& mymax, long& myarg) const {
-    int32_t c4[kLanes], ii[kLanes], jj[kLanes];
+                                          double& mymax, long& myarg, const int32_t* halo) const {
+    int32_t c4[kLanes], ii[kLanes], jj[kLanes], jh[kLanes];
     iv sxi, syi, szi;  // the shifts as integers, converted four at a time
     mv wa;
     for (int q = 0; q < kLanes; ++q) {
@@ -238,6 +240,7 @@ struct StepKernel : StepData {
       c4[q] = c;
       ii[q] = k.i1;
       jj[q] = k.i2;
+      jh[q] = halo ? 3 * halo[q < cnt ? q : cnt - 1] : k.i2;
       sxi[q] = k.s[0];
       syi[q] = k.s[1];
       szi[q] = k.s[2];
@@ -245,7 +248,10 @@ struct StepKernel : StepData {
     }
     const dv sx = __builtin_convertvector(sxi, dv), sy = __builtin_convertvector(syi, dv),
              sz = __builtin_convertvector(szi, dv);
-    const V4 xi = gather(X, ii), xj = gather(X, jj);
+    const Vec3* Xj = halo ? HALO : X;
+    const Vec3* Vj = halo ? HALO + 1 : V;
+    const Vec3* Wj = halo ? HALO + 2 : W;
+    const V4 xi = gather(X, ii), xj = gather(Xj, jh);
     V4 l = xj - xi;
     l.x = l.x + sx * splat(L[0]);
     l.y = l.y + sy * splat(L[1]);
@@ -267,8 +273,8 @@ struct StepKernel : StepData {
     const V4 fs0 = select(wa, gather(SH, c4), zero4());
     const V4 mr0 = select(wa, gather(RO, c4), zero4());
     const dv a1 = ri - splat(0.5) * dn, a2 = rj - splat(0.5) * dn;
-    const V4 wi = gather(W, ii), wj = gather(W, jj);
-    const V4 vi = gather(V, ii), vj = gather(V, jj);
+    const V4 wi = gather(W, ii), wj = gather(Wj, jh);
+    const V4 vi = gather(V, ii), vj = gather(Vj, jh);
     V4 erl;
     erl.x = splat(er[0]) * l.x;
     erl.y = splat(er[1]) * l.y;
@@ -386,6 +392,12 @@ struct StepKernel : StepData {
       }
       WR[p] = wr;
       X[p] = x;
+      if (HS && HS[p] >= 0) {  // the copy the earlier threads read before the next step's barrier
+        Vec3* h = HALO + 3 * static_cast<size_t>(HS[p]);
+        h[0] = x;
+        h[1] = v;
+        h[2] = w;
+      }
       if (bs.bad_slot < 0 && !(std::isfinite(x.sum()) && std::isfinite(v.sum()) && std::isfinite(w.sum())))
         bs.bad_slot = static_cast<int32_t>(p);
     }
@@ -417,10 +429,12 @@ struct StepKernel : StepData {
   }
 
   // The quick conservative rejection of a separated candidate (the law decides exactly).
-  DEM_INLINE bool candidate(int32_t c) const {
+  // xj: the position of i2 (X[i2], or its halo copy).
+  DEM_INLINE bool candidate(int32_t c) const { return A[c] || candidate(c, X[K[c].i2]); }
+  DEM_INLINE bool candidate(int32_t c, const Vec3& xj) const {
     if (A[c]) return true;
     const PairKey k = K[c];
-    Vec3 l = X[k.i2] - X[k.i1];
+    Vec3 l = xj - X[k.i1];
     l[0] += k.s[0] * L[0];
     l[1] += k.s[1] * L[1];
     l[2] += k.s[2] * L[2];
@@ -428,12 +442,13 @@ struct StepKernel : StepData {
     return l.squaredNorm() <= rs * rs * (1 + 1e-9);
   }
   // The law of todo[0..nt): its outputs at the pairs (out), or into the chunk buffer when there is one.
+  // halo: the halo slots of the pairs' i2 (todo's entries), or nullptr to read X, V, W.
   DEM_INLINE void compute_todo(const int32_t* todo, int32_t nt, const Outs& out, ChunkOut* chunk, double& mymax,
-                               long& myarg) const {
+                               long& myarg, const int32_t* halo = nullptr) const {
     if (scalar_kernel) contact1(todo, nt, out, chunk, 0, mymax, myarg);
     else
       for (int32_t t0 = 0; t0 < nt; t0 += kLanes)
-        contact4(todo + t0, std::min(kLanes, nt - t0), out, chunk, t0, mymax, myarg);
+        contact4(todo + t0, std::min(kLanes, nt - t0), out, chunk, t0, mymax, myarg, halo ? halo + t0 : nullptr);
   }
   // The candidates among the pairs [ca, cb) that are not cross pairs of a range ending at
   // particle p1 (own), or among the listed pairs, into todo; their number.
@@ -443,8 +458,19 @@ struct StepKernel : StepData {
       if (K[c].i2 < p1 && candidate(c)) todo[nt++] = c;
     return nt;
   }
-  DEM_INLINE int32_t select_listed(const int32_t* list, int32_t cnt, int32_t* todo) const {
+  // With halo (the halo slots of the listed pairs' i2): i2's position from the halo, and the
+  // selected pairs' halo slots into todo_halo.
+  DEM_INLINE int32_t select_listed(const int32_t* list, int32_t cnt, int32_t* todo, const int32_t* halo = nullptr,
+                                   int32_t* todo_halo = nullptr) const {
     int32_t nt = 0;
+    if (halo) {
+      for (int32_t e = 0; e < cnt; ++e)
+        if (candidate(list[e], HALO[3 * static_cast<size_t>(halo[e])])) {
+          todo_halo[nt] = halo[e];
+          todo[nt++] = list[e];
+        }
+      return nt;
+    }
     for (int32_t e = 0; e < cnt; ++e)
       if (candidate(list[e])) todo[nt++] = list[e];
     return nt;
@@ -544,7 +570,7 @@ struct StepKernel : StepData {
     myarg = -1;
     // the thread's buffers, on its stack (about 28 KB): the pairs to compute, and the law's outputs
     // of a chunk
-    int32_t todo[kChunk];
+    int32_t todo[kChunk], todo_halo[kChunk];
     ChunkOut loc;
     const Outs by_pair{F1, T1, T2, BR, ID2};
     int32_t pre = FP[p0];  // the own pairs before this one are computed before the barrier
@@ -558,13 +584,20 @@ struct StepKernel : StepData {
     if (team > 1) {
       if (planned) TT[3 * t] = omp_get_wtime();
       // the cross pairs, then own pairs up to PRE[t], by chunks
+      // planned: in the order of their i2, which is the order of the packed slots and of the halo
+      // (both streams between the cores); else in pair order
+      const int32_t* order = planned ? CPO + CS[t] : list;
       for (int32_t e = 0; e < cnt; e += kChunk) {
         const int32_t m = std::min(kChunk, cnt - e);
-        compute_todo(todo, select_listed(list + e, m, todo), by_pair, nullptr, mymax, myarg);
+        if (planned)
+          compute_todo(todo, select_listed(order + e, m, todo, CJO + CS[t] + e, todo_halo), by_pair, nullptr, mymax,
+                       myarg, todo_halo);
+        else
+          compute_todo(todo, select_listed(order + e, m, todo), by_pair, nullptr, mymax, myarg);
         // what the owners of the later ranges add: packed in the order they read it
         if (planned)
           for (int32_t q = e; q < e + m; ++q) {
-            const int32_t c = list[q], slot = XS[CS[t] + q];
+            const int32_t c = order[q], slot = XSO[CS[t] + q];
             XA[slot] = A[c];
             if (A[c]) {
               XF[slot] = F1[c];
