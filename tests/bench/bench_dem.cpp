@@ -114,9 +114,11 @@ State prepare(size_t n) {
   return s;
 }
 
-double cpu_seconds() {
+// The CPU time of the process, or of the calling thread alone (a one-thread run: OpenMP's workers
+// may still spin after the previous two-thread region, and the process clock would count them).
+double cpu_seconds(bool this_thread = false) {
   timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  clock_gettime(this_thread ? CLOCK_THREAD_CPUTIME_ID : CLOCK_PROCESS_CPUTIME_ID, &ts);
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
@@ -204,10 +206,10 @@ Result time_it(const State& s0, int threads, int64_t k) {
   e.run(50);  // warm up: contacts form
   const DemTimings before = e.timings();
   const double t0 = omp_get_wtime();
-  const double c0 = cpu_seconds();
+  const double c0 = cpu_seconds(threads == 1);
   e.run(k);
   const double t = omp_get_wtime() - t0;
-  const double c = cpu_seconds() - c0;
+  const double c = cpu_seconds(threads == 1) - c0;
   Result r;
   r.ns = t / (static_cast<double>(k) * s.particles.size()) * 1e9;
   r.cpu_ns = c / (static_cast<double>(k) * s.particles.size()) * 1e9 / threads;
