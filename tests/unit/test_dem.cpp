@@ -745,6 +745,41 @@ TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
   }
 }
 
+// A team smaller than the engine planned for (here: run from inside an inactive nested region, so
+// the engine's parallel region gets one thread although it planned three ranges with their cross
+// pairs, halo and packed slots): the scan path gives the same bits as one thread.
+TEST(DemKernel, SmallerTeamThanPlannedGivesTheSameBits) {
+  State s0 = random_loose_packing(1200, 2e-4, 6e-4, 0.52, 7);
+  {
+    DemParams p;
+    DemEngine e(s0, p, fast_servo(), 1);
+    e.set_isotropic_stress_goal(1e5);
+    e.run(3000);
+    e.sync_to_state();
+  }
+  DemParams p;
+  const State ref = kernel_run(s0, p, "vector", 1, -20.0);
+  const int levels = omp_get_max_active_levels();
+  omp_set_max_active_levels(1);
+  State s;
+  int team = 0;
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp master
+    {
+      s = kernel_run(s0, p, "vector", 3, -20.0);
+#pragma omp parallel num_threads(3)
+      {
+#pragma omp master
+        team = omp_get_num_threads();
+      }
+    }
+  }
+  omp_set_max_active_levels(levels);
+  ASSERT_EQ(team, 1) << "the nested region was not reduced to one thread";
+  expect_bitwise_equal(ref, s);
+}
+
 TEST(DemKernel, KernelChoiceIsChecked) {
   DemParams p;
   p.kernel = "simd";
