@@ -108,6 +108,22 @@ AmgMatrix system_matrix(const PressureSystem& sys) {
   return A;
 }
 
+constexpr int kSerialSolveBelow = 100000;  // unknowns (pores) below which the AMG-CG solve runs on one thread
+
+// Eigen's products on one thread while it lives (when on), as they were after it.
+struct SerialEigen {
+  explicit SerialEigen(bool on) : saved(Eigen::nbThreads()), on(on) {
+    if (on) Eigen::setNbThreads(1);
+  }
+  ~SerialEigen() {
+    if (on) Eigen::setNbThreads(saved);
+  }
+  SerialEigen(const SerialEigen&) = delete;
+  SerialEigen& operator=(const SerialEigen&) = delete;
+  const int saved;
+  const bool on;
+};
+
 void solve_amg(PressureSystem& sys, double cg_tolerance, const AmgOptions& o, std::vector<double>& p, double& t1,
                double& t2, SolverStats* stats) {
   const int n = sys.n;
@@ -123,6 +139,14 @@ void solve_amg(PressureSystem& sys, double cg_tolerance, const AmgOptions& o, st
   const Eigen::Map<const Eigen::VectorXd> b(sys.rhs.data(), n);  // no copy of the right-hand side
   Eigen::VectorXd x;
   double res = 0;
+  // Eigen shares a large row-major product's rows among the OpenMP threads (each row summed as on
+  // one thread: bitwise the same). Below kSerialSolveBelow unknowns the products of this solve are
+  // short and many (two or three per iteration), the vectors cross between the cores at each, and
+  // the serial Gauss-Seidel smoother dominates anyway: the solve runs on one thread there. A flow
+  // job at 5,000 spheres (29,455 pores, two threads, the pipelines' environment): 150.8-152.3 ms
+  // against 157.8-158.9 (perf stat -r 10, alternating); at 50,000 spheres (about 300,000 pores) the
+  // threads still gain 4 % of the solve (0.449-0.453 s against 0.470, build/bench/bench_flow).
+  const SerialEigen serial(n < kSerialSolveBelow);
   int it = amg_pcg(amg.fine(), amg, b, x, cg_tolerance, static_cast<int>(o.max_iterations), &res);
   if (stats) {
     stats->iterations = it;
