@@ -682,15 +682,21 @@ static State kernel_run(const State& s0, DemParams p, const std::string& kernel,
   return s;
 }
 
-TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
+// The kernels' sample: 1,200 spheres compressed to 1e5 Pa on one thread (five blocks of particles).
+static State kernel_sample() {
   State s0 = random_loose_packing(1200, 2e-4, 6e-4, 0.52, 7);
   {
     DemParams p;
-    DemEngine e(s0, p, fast_servo(), 1);
+    DemEngine e(s0, p, fast_servo(), 1);  // works on s0 in place
     e.set_isotropic_stress_goal(1e5);
     e.run(3000);
     e.sync_to_state();
   }
+  return s0;
+}
+
+TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
+  const State s0 = kernel_sample();
   ASSERT_GT(s0.contacts.size(), 1000u);
   DemParams twist;
   twist.friction_angle = 20;
@@ -749,14 +755,7 @@ TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
 // the engine's parallel region gets one thread although it planned three ranges with their cross
 // pairs, halo and packed slots): the scan path gives the same bits as one thread.
 TEST(DemKernel, SmallerTeamThanPlannedGivesTheSameBits) {
-  State s0 = random_loose_packing(1200, 2e-4, 6e-4, 0.52, 7);
-  {
-    DemParams p;
-    DemEngine e(s0, p, fast_servo(), 1);
-    e.set_isotropic_stress_goal(1e5);
-    e.run(3000);
-    e.sync_to_state();
-  }
+  const State s0 = kernel_sample();
   DemParams p;
   const State ref = kernel_run(s0, p, "vector", 1, -20.0);
   const int levels = omp_get_max_active_levels();
