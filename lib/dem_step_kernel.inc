@@ -463,16 +463,12 @@ struct StepKernel : StepData {
   DEM_INLINE int32_t select_listed(const int32_t* list, int32_t cnt, int32_t* todo, const int32_t* halo = nullptr,
                                    int32_t* todo_halo = nullptr) const {
     int32_t nt = 0;
-    if (halo) {
-      for (int32_t e = 0; e < cnt; ++e)
-        if (candidate(list[e], HALO[3 * static_cast<size_t>(halo[e])])) {
-          todo_halo[nt] = halo[e];
-          todo[nt++] = list[e];
-        }
-      return nt;
+    for (int32_t e = 0; e < cnt; ++e) {
+      const int32_t c = list[e];
+      if (!A[c] && !candidate(c, halo ? HALO[3 * static_cast<size_t>(halo[e])] : X[K[c].i2])) continue;
+      if (halo) todo_halo[nt] = halo[e];
+      todo[nt++] = c;
     }
-    for (int32_t e = 0; e < cnt; ++e)
-      if (candidate(list[e])) todo[nt++] = list[e];
     return nt;
   }
 
@@ -589,11 +585,9 @@ struct StepKernel : StepData {
       const int32_t* order = planned ? CPO + CS[t] : list;
       for (int32_t e = 0; e < cnt; e += kChunk) {
         const int32_t m = std::min(kChunk, cnt - e);
-        if (planned)
-          compute_todo(todo, select_listed(order + e, m, todo, CJO + CS[t] + e, todo_halo), by_pair, nullptr, mymax,
-                       myarg, todo_halo);
-        else
-          compute_todo(todo, select_listed(order + e, m, todo), by_pair, nullptr, mymax, myarg);
+        const int32_t* halo = planned ? CJO + CS[t] + e : nullptr;
+        compute_todo(todo, select_listed(order + e, m, todo, halo, todo_halo), by_pair, nullptr, mymax, myarg,
+                     halo ? todo_halo : nullptr);
         // what the owners of the later ranges add: packed in the order they read it
         if (planned)
           for (int32_t q = e; q < e + m; ++q) {
