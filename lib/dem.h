@@ -23,8 +23,10 @@
 // 0 Pa on every axis" (the cell expands under any compression); call set_strain_rate_goal(a, 0)
 // for a fixed cell.
 //
-// Threads: OpenMP; under heavy CPU oversubscription run with OMP_WAIT_POLICY=passive (spinning
-// barriers otherwise make 2 threads much slower than 1).
+// Threads: the step runs on the engine's own team of threads (step_team.h: its barriers spin for
+// at most 0.1 ms, then sleep; OMP_WAIT_POLICY=passive makes them sleep at once); inside a caller's
+// OpenMP parallel region it runs in a nested OpenMP region instead, with as many threads as
+// OpenMP gives it. The rebuilds use OpenMP.
 //
 // Conventions:
 //  - Contact c between slots i1 < i2; shift s: branch l = x2 + s*L - x1; normal n = l/|l|.

@@ -24,6 +24,7 @@
 
 #include "contact_law.h"
 #include "dem_engine.h"
+#include "step_team.h"
 
 namespace suff {
 
@@ -49,6 +50,12 @@ struct Outs {
   double* id2;
 };
 constexpr int32_t kChunk = 256;  // pairs per chunk of the law (its outputs stay in L1)
+
+// Lines another core read in the last step, written in order (the halo, the packed slots): their
+// ownership asked for this many slots ahead, so that the cores' hand-offs overlap (x86 PREFETCHW,
+// a no-op on processors without it; it changes no result, only the time).
+constexpr int32_t kPrefetchSlots = 8;
+DEM_INLINE void prefetch_for_write(const void* p) { asm volatile("prefetchw (%0)" : : "r"(p)); }
 
 // The law's outputs of one chunk (a thread's buffer, summed at once), by component, so that the
 // vector law stores a component of its four lanes with one store. Entry e belongs to the chunk's
@@ -119,7 +126,9 @@ struct StepData {
   long nblocks;
   int T;             // threads
   const long* RB;    // thread t's blocks: [RB[t], RB[t + 1])
-  const int32_t* PRE;  // thread t computes its own pairs below PRE[t] before the barrier
+  const int32_t* PRE;  // thread t's pairs below PRE[t] are computed before the barrier...
+  const int32_t* HELP;  // ...the first HELP[t] of them by thread t + 1, the others by thread t
+  StepTeam* TEAM;      // the team of T threads to run on (nullptr: an OpenMP region)
   const int32_t* CP;   // the cross pairs of thread t: CP[CS[t] .. CS[t + 1])
   const int32_t* CS;
   double* TT;          // per thread: start, barrier and end times of the step
@@ -230,6 +239,14 @@ void DemEngineImpl::step_fused() {
   k.T = nt;
   k.RB = thread_blocks.data();
   k.PRE = pre_pairs.data();
+  k.HELP = help_pairs.data();
+  // a team of our own, except inside a caller's OpenMP region (OpenMP decides how many threads
+  // a nested region gets there)
+  k.TEAM = nullptr;
+  if (nt > 1 && !omp_in_parallel()) {
+    if (!step_team || step_team->size() != nt) step_team = std::make_shared<StepTeam>(nt);
+    k.TEAM = step_team.get();
+  }
   k.CP = cross_pairs.data();
   k.CS = cross_start.data();
   k.TT = thread_times.data();

@@ -394,6 +394,9 @@ struct StepKernel : StepData {
       X[p] = x;
       if (HS && HS[p] >= 0) {  // the copy the earlier threads read before the next step's barrier
         Vec3* h = HALO + 3 * static_cast<size_t>(HS[p]);
+        // its lines were read by another core in the last step: ask for them a few slots ahead
+        prefetch_for_write(h + 3 * kPrefetchSlots);
+        prefetch_for_write(reinterpret_cast<const char*>(h + 3 * kPrefetchSlots) + 64);
         h[0] = x;
         h[1] = v;
         h[2] = w;
@@ -546,9 +549,10 @@ struct StepKernel : StepData {
   // above thr_lo (mymax, pair myarg; -1 if none; ties go to the lower pair, so the order in which
   // pairs are computed does not matter).
   //  - Before the barrier (several threads only): the law of the pairs reaching into a later range
-  //    (read by the owner of that range after the barrier), then the law of this range's own pairs
-  //    up to pair PRE[t], so that every thread arrives at the barrier with about the same work done
-  //    (the last range has no pairs reaching further).
+  //    (read by the owner of that range after the barrier), then that of the previous range's
+  //    first HELP[t - 1] own pairs, then that of this range's own pairs from its HELP[t]-th up to
+  //    pair PRE[t], so that every thread arrives at the barrier with about the same work done
+  //    (the last range has no pairs reaching further) and ends the step at about the same time.
   //  - After it: the earlier ranges' contributions gathered, then block by block the law of the
   //    remaining pairs, the sums in pair order and the integration of the block, while its data
   //    is in cache.
@@ -592,6 +596,10 @@ struct StepKernel : StepData {
         if (planned)
           for (int32_t q = e; q < e + m; ++q) {
             const int32_t c = order[q], slot = XSO[CS[t] + q];
+            // the owner of i2 read these lines in the last step: ask for them a few slots ahead
+            prefetch_for_write(XF + slot + kPrefetchSlots);
+            prefetch_for_write(XT + slot + kPrefetchSlots);
+            if ((slot & 63) == 0) prefetch_for_write(XA + slot + 64);
             XA[slot] = A[c];
             if (A[c]) {
               XF[slot] = F1[c];
@@ -600,10 +608,23 @@ struct StepKernel : StepData {
           }
       }
       if (planned) pre = PRE[t];
-      for (int32_t c = FP[p0]; c < pre; c += kChunk)
+      // the first HELP[t - 1] own pairs of the previous range: their particles are not integrated
+      // before the barrier either, and that thread reads their outputs by pair, as those of its own
+      // pairs computed before the barrier
+      if (planned && t > 0 && HELP[t - 1] > 0) {
+        const int32_t q0 = static_cast<int32_t>(std::min<size_t>(n, RB[t - 1] * kBlock)), h1 = FP[q0] + HELP[t - 1];
+        for (int32_t c = FP[q0]; c < h1; c += kChunk)
+          compute_todo(todo, select_own(c, std::min(h1, c + kChunk), p0, todo), by_pair, nullptr, mymax, myarg);
+      }
+      // its own, after those the next thread computes
+      for (int32_t c = FP[p0] + (planned && t + 1 < T ? HELP[t] : 0); c < pre; c += kChunk)
         compute_todo(todo, select_own(c, std::min(pre, c + kChunk), p1, todo), by_pair, nullptr, mymax, myarg);
       if (planned) TT[3 * t + 1] = omp_get_wtime();
+      if (TEAM) {
+        TEAM->barrier();
+      } else {
 #pragma omp barrier
+      }
       if (p0 > 0) {
         if (planned) gather_packed(p0, p1);
         else gather_earlier(p0, p1);
@@ -616,8 +637,27 @@ struct StepKernel : StepData {
 };
 
 // The sweeps of one step on nt threads: each thread's largest overlap ratio and its pair into
-// tmax[t], targ[t].
+// tmax[t], targ[t]. On the team k.TEAM if there is one (of nt threads), else in an OpenMP region.
+struct StepJob {
+  const StepData* k;
+  double* tmax;
+  long* targ;
+};
+void team_sweep(void* ctx, int t) {
+  const StepJob& j = *static_cast<const StepJob*>(ctx);
+  const StepKernel mine(*j.k);
+  double mymax;
+  long myarg;
+  mine.sweep(t, j.k->T, mymax, myarg);
+  j.tmax[t] = mymax;
+  j.targ[t] = myarg;
+}
 void run_step(const StepData& k, int nt, double* tmax, long* targ) {
+  if (k.TEAM) {
+    StepJob job{&k, tmax, targ};
+    k.TEAM->run(&team_sweep, &job);
+    return;
+  }
 #pragma omp parallel num_threads(nt)
   {
     const StepKernel mine(k);  // a private copy: its members stay in registers
