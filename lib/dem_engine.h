@@ -21,10 +21,10 @@
 #include "dem.h"
 #include "neighbor_list.h"
 #include "state.h"
+#include "step_team.h"
 #include "vec3.h"
 
 namespace suff {
-class StepTeam;  // step_team.h
 namespace dem_detail {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -88,7 +88,7 @@ class DemEngineImpl {
   std::vector<int32_t> cross_pairs, cross_start, pre_pairs, help_pairs;
   std::vector<double> pre_extra, pre_base, help_extra;
   std::vector<double> thread_times;  // per thread and step: start, barrier, end (omp_get_wtime)
-  std::shared_ptr<StepTeam> step_team;  // the step's threads (made at the first step on several)
+  std::unique_ptr<StepTeam> step_team;  // the step's threads (made at the first step on several)
   // The cross pairs' contributions to their i2, packed by their owner before the barrier in the
   // order the owner of i2 adds them after it: cross pair cross_order[e] goes to slot
   // cross_order_slot[e]; particle p (of a later range) reads the slots [gather_start[p], gather_start[p + 1]).

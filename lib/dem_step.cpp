@@ -24,7 +24,6 @@
 
 #include "contact_law.h"
 #include "dem_engine.h"
-#include "step_team.h"
 
 namespace suff {
 
@@ -244,7 +243,7 @@ void DemEngineImpl::step_fused() {
   // a nested region gets there)
   k.TEAM = nullptr;
   if (nt > 1 && !omp_in_parallel()) {
-    if (!step_team || step_team->size() != nt) step_team = std::make_shared<StepTeam>(nt);
+    if (!step_team || step_team->size() != nt) step_team.reset(new StepTeam(nt));
     k.TEAM = step_team.get();
   }
   k.CP = cross_pairs.data();
