@@ -269,7 +269,6 @@ void DemEngineImpl::balance_threads() {
   pre_base.assign(nt, 0);
   for (int t = 0; t < nt; ++t) pre_base[t] = static_cast<double>(most - (cross_start[t + 1] - cross_start[t]));
   if (pre_extra.size() != static_cast<size_t>(nt)) pre_extra.assign(nt, 0);
-  if (help_extra.size() != static_cast<size_t>(nt)) help_extra.assign(nt, 0);
   thread_times.assign(3 * nt, 0);
   learn_balance();
 }
@@ -287,14 +286,12 @@ void DemEngineImpl::fill_halo() {
 void DemEngineImpl::learn_balance() {
   const auto pair_at = [this](long b) { return block_first_pair(b); };
   pre_pairs.assign(nt, 0);
-  help_pairs.assign(nt, 0);
   if (nt > 1 && thread_times[1] > 0) {
     // seconds per own pair after the barrier, and each thread's lead at the barrier
     double after = 0, pairs = 0, latest = -kInf;
     for (int t = 0; t < nt; ++t) {
       after += thread_times[3 * t + 2] - thread_times[3 * t + 1];
-      pairs += static_cast<double>(pair_at(thread_blocks[t + 1]) - pair_at(thread_blocks[t])) - pre_base[t] -
-               pre_extra[t] - help_extra[t];
+      pairs += static_cast<double>(pair_at(thread_blocks[t + 1]) - pair_at(thread_blocks[t])) - pre_base[t] - pre_extra[t];
       latest = std::max(latest, thread_times[3 * t + 1] - thread_times[3 * t]);
     }
     if (after > 0 && pairs > 0) {
@@ -306,20 +303,12 @@ void DemEngineImpl::learn_balance() {
         least = std::min(least, pre_extra[t]);
       }
       for (int t = 0; t < nt; ++t) pre_extra[t] -= least;  // the latest thread takes no extra
-      // the ends: a thread that ends after the next one hands it more of its first pairs (a pair
-      // moved changes the difference by about two pairs' time; a quarter of the gap per step)
-      for (int t = 0; t + 1 < nt; ++t) {
-        const double lag = thread_times[3 * t + 2] - thread_times[3 * t + 5];
-        const double most = 0.5 * static_cast<double>(pair_at(thread_blocks[t + 1]) - pair_at(thread_blocks[t]));
-        help_extra[t] = std::clamp(help_extra[t] + 0.25 * lag / per_pair, 0.0, most);
-      }
     }
   }
   for (int t = 0; t < nt; ++t) {
     const long c0 = pair_at(thread_blocks[t]), c1 = pair_at(thread_blocks[t + 1]);
-    if (nt > 1) help_pairs[t] = static_cast<int32_t>(std::clamp<double>(help_extra[t], 0.0, static_cast<double>(c1 - c0)));
-    const double want = static_cast<double>(c0 + help_pairs[t]) + (nt > 1 ? pre_base[t] + pre_extra[t] : 0.0);
-    pre_pairs[t] = static_cast<int32_t>(std::clamp<double>(want, static_cast<double>(c0 + help_pairs[t]), static_cast<double>(c1)));
+    const double want = static_cast<double>(c0) + (nt > 1 ? pre_base[t] + pre_extra[t] : 0.0);
+    pre_pairs[t] = static_cast<int32_t>(std::clamp<double>(want, static_cast<double>(c0), static_cast<double>(c1)));
   }
 }
 
@@ -391,7 +380,7 @@ size_t DemEngineImpl::memory() const {
   return cap(inv_mass) + cap(inv_inertia) + cap(disp) + cap(wrapd) + cap(key) + cap(active) + cap(shear) +
          cap(roll) + cap(twist) + cap(f1) + cap(t1) + cap(t2) + cap(branch) + cap(kn) + cap(kr) + cap(adj_start) + cap(first_pair) +
          cap(adj) + cap(blocks) + cap(scratch) + cap(acc_f) + cap(acc_t) + cap(branch_inv_d2) + cap(cross_pairs) +
-         cap(cross_start) + cap(pre_pairs) + cap(help_pairs) + cap(gather_start) + cap(packed_f) + cap(packed_t) +
+         cap(cross_start) + cap(pre_pairs) + cap(gather_start) + cap(packed_f) + cap(packed_t) +
          cap(packed_active) + cap(cross_order) + cap(cross_order_slot) + cap(cross_order_halo) + cap(halo_slot) +
          cap(halo);
 }

@@ -78,15 +78,12 @@ class DemEngineImpl {
   // The threads' work (dem_step.cpp). At each rebuild: thread t steps the blocks
   // [thread_blocks[t], thread_blocks[t + 1]) (about equal numbers of pairs); its pairs reaching
   // into a later range are cross_pairs[cross_start[t] .. cross_start[t + 1]). Every step, before
-  // the barrier, thread t computes those and its own pairs below pre_pairs[t], except the first
-  // help_pairs[t] of its range, which thread t + 1 computes before the barrier (so that a range
-  // whose cross pairs cost more hands work to the next: help_extra[t], learned from the measured
-  // ends of the threads' steps); pre_extra[t] (own pairs added to the count that would even out
-  // the work, learned from the measured times of the steps) evens out the arrival at the
-  // barrier. None of it changes a result, only the time.
+  // the barrier, thread t computes those and its own pairs below pre_pairs[t]; pre_extra[t] (own
+  // pairs added to the count that would even out the work, learned from the measured times of
+  // the steps) evens out the arrival at the barrier. None of it changes a result, only the time.
   std::vector<long> thread_blocks;
-  std::vector<int32_t> cross_pairs, cross_start, pre_pairs, help_pairs;
-  std::vector<double> pre_extra, pre_base, help_extra;
+  std::vector<int32_t> cross_pairs, cross_start, pre_pairs;
+  std::vector<double> pre_extra, pre_base;
   std::vector<double> thread_times;  // per thread and step: start, barrier, end (omp_get_wtime)
   std::unique_ptr<StepTeam> step_team;  // the step's threads (made at the first step on several)
   // The cross pairs' contributions to their i2, packed by their owner before the barrier in the
@@ -135,7 +132,7 @@ class DemEngineImpl {
   void rebuild();             // new Verlet list, history moved over by key, adjacency
   long block_first_pair(long b) const;  // the first pair of block b (its i1 in the block or later)
   void balance_threads();     // thread_blocks, cross pairs and pre_base from the pair counts
-  void learn_balance();       // pre_extra, help_extra, pre_pairs, help_pairs from the last step's times
+  void learn_balance();       // pre_extra and pre_pairs from the times of the last step
   void fill_halo();           // the halo from X, V, W (at each rebuild and each run(): a caller may
                               // have changed the particles between runs)
   void run(int64_t steps);

@@ -54,7 +54,12 @@ constexpr int32_t kChunk = 256;  // pairs per chunk of the law (its outputs stay
 // ownership asked for this many slots ahead, so that the cores' hand-offs overlap (x86 PREFETCHW,
 // a no-op on processors without it; it changes no result, only the time).
 constexpr int32_t kPrefetchSlots = 8;
-DEM_INLINE void prefetch_for_write(const void* p) { asm volatile("prefetchw (%0)" : : "r"(p)); }
+// The address `ahead` bytes after p (which may lie past the array's end: a prefetch never faults,
+// and the address is formed as an integer, not as a pointer past the array).
+DEM_INLINE void prefetch_for_write(const void* p, size_t ahead) {
+  const uintptr_t a = reinterpret_cast<uintptr_t>(p) + ahead;
+  asm volatile("prefetchw (%0)" : : "r"(a));
+}
 
 // The law's outputs of one chunk (a thread's buffer, summed at once), by component, so that the
 // vector law stores a component of its four lanes with one store. Entry e belongs to the chunk's
@@ -125,8 +130,7 @@ struct StepData {
   long nblocks;
   int T;             // threads
   const long* RB;    // thread t's blocks: [RB[t], RB[t + 1])
-  const int32_t* PRE;  // thread t's pairs below PRE[t] are computed before the barrier...
-  const int32_t* HELP;  // ...the first HELP[t] of them by thread t + 1, the others by thread t
+  const int32_t* PRE;  // thread t computes its own pairs below PRE[t] before the barrier
   StepTeam* TEAM;      // the team of T threads to run on (nullptr: an OpenMP region)
   const int32_t* CP;   // the cross pairs of thread t: CP[CS[t] .. CS[t + 1])
   const int32_t* CS;
@@ -238,7 +242,6 @@ void DemEngineImpl::step_fused() {
   k.T = nt;
   k.RB = thread_blocks.data();
   k.PRE = pre_pairs.data();
-  k.HELP = help_pairs.data();
   // a team of our own, except inside a caller's OpenMP region (OpenMP decides how many threads
   // a nested region gets there)
   k.TEAM = nullptr;

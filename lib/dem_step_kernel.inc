@@ -395,8 +395,8 @@ struct StepKernel : StepData {
       if (HS && HS[p] >= 0) {  // the copy the earlier threads read before the next step's barrier
         Vec3* h = HALO + 3 * static_cast<size_t>(HS[p]);
         // its lines were read by another core in the last step: ask for them a few slots ahead
-        prefetch_for_write(h + 3 * kPrefetchSlots);
-        prefetch_for_write(reinterpret_cast<const char*>(h + 3 * kPrefetchSlots) + 64);
+        prefetch_for_write(h, 3 * kPrefetchSlots * sizeof(Vec3));
+        prefetch_for_write(h, 3 * kPrefetchSlots * sizeof(Vec3) + 64);
         h[0] = x;
         h[1] = v;
         h[2] = w;
@@ -549,10 +549,9 @@ struct StepKernel : StepData {
   // above thr_lo (mymax, pair myarg; -1 if none; ties go to the lower pair, so the order in which
   // pairs are computed does not matter).
   //  - Before the barrier (several threads only): the law of the pairs reaching into a later range
-  //    (read by the owner of that range after the barrier), then that of the previous range's
-  //    first HELP[t - 1] own pairs, then that of this range's own pairs from its HELP[t]-th up to
-  //    pair PRE[t], so that every thread arrives at the barrier with about the same work done
-  //    (the last range has no pairs reaching further) and ends the step at about the same time.
+  //    (read by the owner of that range after the barrier), then the law of this range's own pairs
+  //    up to pair PRE[t], so that every thread arrives at the barrier with about the same work done
+  //    (the last range has no pairs reaching further).
   //  - After it: the earlier ranges' contributions gathered, then block by block the law of the
   //    remaining pairs, the sums in pair order and the integration of the block, while its data
   //    is in cache.
@@ -597,9 +596,9 @@ struct StepKernel : StepData {
           for (int32_t q = e; q < e + m; ++q) {
             const int32_t c = order[q], slot = XSO[CS[t] + q];
             // the owner of i2 read these lines in the last step: ask for them a few slots ahead
-            prefetch_for_write(XF + slot + kPrefetchSlots);
-            prefetch_for_write(XT + slot + kPrefetchSlots);
-            if ((slot & 63) == 0) prefetch_for_write(XA + slot + 64);
+            prefetch_for_write(XF + slot, kPrefetchSlots * sizeof(Vec3));
+            prefetch_for_write(XT + slot, kPrefetchSlots * sizeof(Vec3));
+            if ((slot & 63) == 0) prefetch_for_write(XA + slot, 64);
             XA[slot] = A[c];
             if (A[c]) {
               XF[slot] = F1[c];
@@ -608,16 +607,7 @@ struct StepKernel : StepData {
           }
       }
       if (planned) pre = PRE[t];
-      // the first HELP[t - 1] own pairs of the previous range: their particles are not integrated
-      // before the barrier either, and that thread reads their outputs by pair, as those of its own
-      // pairs computed before the barrier
-      if (planned && t > 0 && HELP[t - 1] > 0) {
-        const int32_t q0 = static_cast<int32_t>(std::min<size_t>(n, RB[t - 1] * kBlock)), h1 = FP[q0] + HELP[t - 1];
-        for (int32_t c = FP[q0]; c < h1; c += kChunk)
-          compute_todo(todo, select_own(c, std::min(h1, c + kChunk), p0, todo), by_pair, nullptr, mymax, myarg);
-      }
-      // its own, after those the next thread computes
-      for (int32_t c = FP[p0] + (planned && t + 1 < T ? HELP[t] : 0); c < pre; c += kChunk)
+      for (int32_t c = FP[p0]; c < pre; c += kChunk)
         compute_todo(todo, select_own(c, std::min(pre, c + kChunk), p1, todo), by_pair, nullptr, mymax, myarg);
       if (planned) TT[3 * t + 1] = omp_get_wtime();
       if (TEAM) {
