@@ -260,7 +260,7 @@ void DemEngineImpl::balance_threads() {
     cross_order_halo[e] = halo_slot[key[cross_order[e]].i2];
   }
   halo.assign(3 * static_cast<size_t>(halos), Vec3::Zero());
-  fill_halo();
+  halo_stale = true;
   packed_f.assign(slots, Vec3::Zero());
   packed_t.assign(slots, Vec3::Zero());
   packed_active.assign(slots, 0);
@@ -271,16 +271,6 @@ void DemEngineImpl::balance_threads() {
   if (pre_extra.size() != static_cast<size_t>(nt)) pre_extra.assign(nt, 0);
   thread_times.assign(3 * nt, 0);
   learn_balance();
-}
-
-void DemEngineImpl::fill_halo() {
-  for (size_t p = 0; p < halo_slot.size(); ++p) {
-    const int32_t h = halo_slot[p];
-    if (h < 0) continue;
-    halo[3 * static_cast<size_t>(h)] = P.position[p];
-    halo[3 * static_cast<size_t>(h) + 1] = P.velocity[p];
-    halo[3 * static_cast<size_t>(h) + 2] = P.angular_velocity[p];
-  }
 }
 
 void DemEngineImpl::learn_balance() {
@@ -313,7 +303,7 @@ void DemEngineImpl::learn_balance() {
 }
 
 void DemEngineImpl::run(int64_t steps) {
-  fill_halo();
+  halo_stale = true;
   for (int64_t s = 0; s < steps; ++s) {
     keep_forces = s == steps - 1;  // the observables after run() read every contact's force
     step_fused();

@@ -86,6 +86,9 @@ class DemEngineImpl {
   std::vector<double> pre_extra, pre_base;
   std::vector<double> thread_times;  // per thread and step: start, barrier, end (omp_get_wtime)
   std::unique_ptr<StepTeam> step_team;  // the step's threads (made at the first step on several)
+  // The halo is refilled from X, V, W by the owners of its particles at the start of the next step
+  // (after each rebuild and at each run(): a caller may have changed the particles between runs).
+  bool halo_stale = true;
   // The cross pairs' contributions to their i2, packed by their owner before the barrier in the
   // order the owner of i2 adds them after it: cross pair cross_order[e] goes to slot
   // cross_order_slot[e]; particle p (of a later range) reads the slots [gather_start[p], gather_start[p + 1]).
@@ -133,8 +136,6 @@ class DemEngineImpl {
   long block_first_pair(long b) const;  // the first pair of block b (its i1 in the block or later)
   void balance_threads();     // thread_blocks, cross pairs and pre_base from the pair counts
   void learn_balance();       // pre_extra and pre_pairs from the times of the last step
-  void fill_halo();           // the halo from X, V, W (at each rebuild and each run(): a caller may
-                              // have changed the particles between runs)
   void run(int64_t steps);
   ParticleContactSummary summary(size_t p) const;
   size_t rest_rattlers();     // DemEngine::rest_rattlers

@@ -140,6 +140,8 @@ struct StepData {
   const int32_t* CJO;  // halo slot of CPO[e]'s i2
   const int32_t* HS;   // particle p's halo slot (-1: none; nullptr with one thread)
   Vec3* HALO;          // position, velocity, spin of halo slot h at 3 h, 3 h + 1, 3 h + 2
+  bool refill_halo;    // the halo is stale: each thread copies its own particles' slots first...
+  int* refilled;       // ...and thread 0 sets *refilled when it did (a team of several)
   const int32_t* GS;   // particle p's packed slots: [GS[p], GS[p + 1])
   Vec3* XF;            // packed per cross pair: force on 1, torque on 2, contact flag
   Vec3* XT;
@@ -257,6 +259,9 @@ void DemEngineImpl::step_fused() {
   k.CJO = cross_order_halo.data();
   k.HS = halo_slot.empty() ? nullptr : halo_slot.data();
   k.HALO = halo.data();
+  int refilled = 0;
+  k.refill_halo = halo_stale;
+  k.refilled = &refilled;
   k.GS = gather_start.data();
   k.XF = packed_f.data();
   k.XT = packed_t.data();
@@ -275,6 +280,7 @@ void DemEngineImpl::step_fused() {
 
   if (lanes == 8) k8::run_step(k, nt, tmax.data(), targ.data());
   else k4::run_step(k, nt, tmax.data(), targ.data());
+  if (refilled) halo_stale = false;
   double worst = -1;
   long warg = -1;
   for (int t = 0; t < nt; ++t)

@@ -581,6 +581,23 @@ struct StepKernel : StepData {
     const int32_t* list = planned ? CP + CS[t] : scanned.data();
     const int32_t cnt = team == 1 ? 0 : planned ? CS[t + 1] - CS[t] : static_cast<int32_t>(scanned.size());
     if (team > 1) {
+      if (refill_halo && HS) {
+        // the halo is stale (a rebuild, a new run): the owners copy their particles into it, read
+        // from their own caches, before anyone reads it
+        for (int32_t p = p0; p < p1; ++p)
+          if (HS[p] >= 0) {
+            Vec3* h = HALO + 3 * static_cast<size_t>(HS[p]);
+            h[0] = X[p];
+            h[1] = V[p];
+            h[2] = W[p];
+          }
+        if (TEAM) {
+          TEAM->barrier();
+        } else {
+#pragma omp barrier
+        }
+        if (t == 0) *refilled = 1;
+      }
       if (planned) TT[3 * t] = omp_get_wtime();
       // the cross pairs, then own pairs up to PRE[t], by chunks
       // planned: in the order of their i2, which is the order of the packed slots and of the halo
