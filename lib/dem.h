@@ -24,7 +24,8 @@
 // for a fixed cell.
 //
 // Threads: the step runs on the engine's own team of threads (step_team.h: its barriers spin for
-// at most 0.1 ms, then sleep; OMP_WAIT_POLICY=passive makes them sleep at once); inside a caller's
+// at most 0.1 ms, then sleep, and sleep at once while waits are often longer; OMP_WAIT_POLICY
+// does not apply to them); inside a caller's
 // OpenMP parallel region it runs in a nested OpenMP region instead, with as many threads as
 // OpenMP gives it. The rebuilds use OpenMP.
 //

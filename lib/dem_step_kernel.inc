@@ -392,15 +392,7 @@ struct StepKernel : StepData {
       }
       WR[p] = wr;
       X[p] = x;
-      if (HS && HS[p] >= 0) {  // the copy the earlier threads read before the next step's barrier
-        Vec3* h = HALO + 3 * static_cast<size_t>(HS[p]);
-        // its lines were read by another core in the last step: ask for them a few slots ahead
-        prefetch_for_write(h, 3 * kPrefetchSlots * sizeof(Vec3));
-        prefetch_for_write(h, 3 * kPrefetchSlots * sizeof(Vec3) + 64);
-        h[0] = x;
-        h[1] = v;
-        h[2] = w;
-      }
+      if (HS && HS[p] >= 0) put_halo(HS[p], x, v, w);  // read by the earlier threads in the next step
       if (bs.bad_slot < 0 && !(std::isfinite(x.sum()) && std::isfinite(v.sum()) && std::isfinite(w.sum())))
         bs.bad_slot = static_cast<int32_t>(p);
     }
@@ -558,6 +550,26 @@ struct StepKernel : StepData {
   // A pair's law reads only particles that no thread integrates before the barrier, so its result
   // is bitwise the same whenever it is computed, and the sums are taken in pair-key order: the
   // results do not depend on the thread count nor on RB and PRE.
+  // Halo slot h := particle's position, velocity and spin. Its lines were read by another core in
+  // the last step: their ownership is asked for a few slots ahead.
+  DEM_INLINE void put_halo(int32_t slot, const Vec3& x, const Vec3& v, const Vec3& w) const {
+    Vec3* h = HALO + 3 * static_cast<size_t>(slot);
+    prefetch_for_write(h, 3 * kPrefetchSlots * sizeof(Vec3));
+    prefetch_for_write(h, 3 * kPrefetchSlots * sizeof(Vec3) + 64);
+    h[0] = x;
+    h[1] = v;
+    h[2] = w;
+  }
+
+  // The barrier of the threads of the step: the team's, or the OpenMP region's.
+  DEM_INLINE void barrier() const {
+    if (TEAM) {
+      TEAM->barrier();
+    } else {
+#pragma omp barrier
+    }
+  }
+
   DEM_INLINE void sweep(int t, int team, double& mymax, long& myarg) const {
     // a team smaller than asked for (an OpenMP thread limit): equal ranges, the cross pairs found
     // by a scan, no own pair before the barrier
@@ -585,17 +597,8 @@ struct StepKernel : StepData {
         // the halo is stale (a rebuild, a new run): the owners copy their particles into it, read
         // from their own caches, before anyone reads it
         for (int32_t p = p0; p < p1; ++p)
-          if (HS[p] >= 0) {
-            Vec3* h = HALO + 3 * static_cast<size_t>(HS[p]);
-            h[0] = X[p];
-            h[1] = V[p];
-            h[2] = W[p];
-          }
-        if (TEAM) {
-          TEAM->barrier();
-        } else {
-#pragma omp barrier
-        }
+          if (HS[p] >= 0) put_halo(HS[p], X[p], V[p], W[p]);
+        barrier();
         if (t == 0) *refilled = 1;
       }
       if (planned) TT[3 * t] = omp_get_wtime();
@@ -627,11 +630,7 @@ struct StepKernel : StepData {
       for (int32_t c = FP[p0]; c < pre; c += kChunk)
         compute_todo(todo, select_own(c, std::min(pre, c + kChunk), p1, todo), by_pair, nullptr, mymax, myarg);
       if (planned) TT[3 * t + 1] = omp_get_wtime();
-      if (TEAM) {
-        TEAM->barrier();
-      } else {
-#pragma omp barrier
-      }
+      barrier();
       if (p0 > 0) {
         if (planned) gather_packed(p0, p1);
         else gather_earlier(p0, p1);
@@ -650,29 +649,24 @@ struct StepJob {
   double* tmax;
   long* targ;
 };
-void team_sweep(void* ctx, int t) {
-  const StepJob& j = *static_cast<const StepJob*>(ctx);
-  const StepKernel mine(*j.k);
+void sweep_of(const StepJob& j, int t, int team) {
+  const StepKernel mine(*j.k);  // a private copy: its members stay in registers
   double mymax;
   long myarg;
-  mine.sweep(t, j.k->T, mymax, myarg);
+  mine.sweep(t, team, mymax, myarg);
   j.tmax[t] = mymax;
   j.targ[t] = myarg;
 }
+void team_sweep(void* ctx, int t) {
+  const StepJob& j = *static_cast<const StepJob*>(ctx);
+  sweep_of(j, t, j.k->T);
+}
 void run_step(const StepData& k, int nt, double* tmax, long* targ) {
+  StepJob job{&k, tmax, targ};
   if (k.TEAM) {
-    StepJob job{&k, tmax, targ};
     k.TEAM->run(&team_sweep, &job);
     return;
   }
 #pragma omp parallel num_threads(nt)
-  {
-    const StepKernel mine(k);  // a private copy: its members stay in registers
-    const int t = omp_get_thread_num();
-    double mymax;
-    long myarg;
-    mine.sweep(t, omp_get_num_threads(), mymax, myarg);
-    tmax[t] = mymax;
-    targ[t] = myarg;
-  }
+  sweep_of(job, omp_get_thread_num(), omp_get_num_threads());
 }

@@ -34,9 +34,9 @@ void StepTeam::work(int t) {
 void StepTeam::run(void (*job)(void*, int), void* ctx) {
   job_ = job;
   ctx_ = ctx;
-  if (size_ > 1) barrier();
+  barrier();  // (a no-op for a team of one)
   job(ctx, 0);
-  if (size_ > 1) barrier();
+  barrier();
 }
 
 void StepTeam::barrier() {

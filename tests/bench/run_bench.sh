@@ -27,16 +27,13 @@ flow_job() {
   local f runs=${BENCH_JOB_RUNS:-10} out=$DATA/flow_job_out.h5 t0 t1 k
   f=$(packing 5000)
   local -a ms=()
-  env OPENBLAS_NUM_THREADS=1 OMP_WAIT_POLICY=passive \
-    GLIBC_TUNABLES=glibc.malloc.hugetlb=1:glibc.malloc.top_pad=33554432:glibc.malloc.trim_threshold=1073741824 \
-    bin/flow --in "$f" --out "$out" --set flow.gradient=1 --force --quiet
-  for ((k = 0; k < runs; ++k)); do
+  for ((k = -1; k < runs; ++k)); do  # k = -1: the warm-up, not timed
     t0=${EPOCHREALTIME/./}
     env OPENBLAS_NUM_THREADS=1 OMP_WAIT_POLICY=passive \
       GLIBC_TUNABLES=glibc.malloc.hugetlb=1:glibc.malloc.top_pad=33554432:glibc.malloc.trim_threshold=1073741824 \
       bin/flow --in "$f" --out "$out" --set flow.gradient=1 --force --quiet
     t1=${EPOCHREALTIME/./}
-    ms+=($((t1 - t0)))
+    if ((k >= 0)); then ms+=($((t1 - t0))); fi
   done
   rm -f "$out"
   mapfile -t ms < <(printf '%s\n' "${ms[@]}" | sort -n)
