@@ -249,21 +249,26 @@ void DemEngineImpl::balance_threads() {
   for (long p = 0; p < static_cast<long>(halo_slot.size()); ++p)
     if (halo_slot[p] == 0) halo_slot[p] = ++halos;  // 1-based while marking, 0-based below
   for (int32_t& h : halo_slot) h -= 1;
+  std::vector<int32_t> pos_of(nt > 1 ? key.size() : 0, -1);
+  for (size_t j = 0; j < cross_pairs.size(); ++j) pos_of[cross_pairs[j]] = static_cast<int32_t>(j);
   cross_order = cross_pairs;
   for (int t = 0; t < nt; ++t)
     std::sort(cross_order.begin() + cross_start[t], cross_order.begin() + cross_start[t + 1],
               [this](int32_t a, int32_t b) { return key[a].i2 != key[b].i2 ? key[a].i2 < key[b].i2 : a < b; });
   cross_order_slot.resize(cross_order.size());
   cross_order_halo.resize(cross_order.size());
+  cross_order_pos.resize(cross_order.size());
   for (size_t e = 0; e < cross_order.size(); ++e) {
     cross_order_slot[e] = slot_of[cross_order[e]];
     cross_order_halo[e] = halo_slot[key[cross_order[e]].i2];
+    cross_order_pos[e] = pos_of[cross_order[e]];
   }
   halo.assign(3 * static_cast<size_t>(halos), Vec3::Zero());
   halo_stale = true;
   packed_f.assign(slots, Vec3::Zero());
   packed_t.assign(slots, Vec3::Zero());
   packed_active.assign(slots, 0);
+  cross_out.assign(cross_pairs.size(), dem_detail::CrossOut{});
   long most = 0;
   for (int t = 0; t < nt; ++t) most = std::max<long>(most, cross_start[t + 1] - cross_start[t]);
   pre_base.assign(nt, 0);
@@ -372,7 +377,7 @@ size_t DemEngineImpl::memory() const {
          cap(adj) + cap(blocks) + cap(scratch) + cap(acc_f) + cap(acc_t) + cap(branch_inv_d2) + cap(cross_pairs) +
          cap(cross_start) + cap(pre_pairs) + cap(gather_start) + cap(packed_f) + cap(packed_t) +
          cap(packed_active) + cap(cross_order) + cap(cross_order_slot) + cap(cross_order_halo) + cap(halo_slot) +
-         cap(halo);
+         cap(cross_order_pos) + cap(cross_out) + cap(halo);
 }
 
 }  // namespace suff

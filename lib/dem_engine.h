@@ -34,6 +34,13 @@ constexpr int64_t kEnergyCheckEvery = 100;
 std::string fmt(double v);  // 6 significant digits, for messages
 
 // Per-block sums of one step, reduced in block order (thread-independent).
+// A cross pair's outputs that its own range adds after the barrier (force and torque on its i1,
+// branch, 1/|branch|^2), stored by its computer before the barrier in the range's pair order.
+struct CrossOut {
+  Vec3 f1, t1, br;
+  double id2;
+};
+
 struct BlockSums {
   double sigma[9];
   double stiff[3];
@@ -104,6 +111,11 @@ class DemEngineImpl {
   // a cache line takes 160-220 ns between this VM's two cores). Values are exact copies: no result
   // changes.
   std::vector<int32_t> cross_order, cross_order_slot, cross_order_halo, halo_slot;
+  // The outputs of cross pair cross_pairs[j] that its own range adds after the barrier, at j
+  // (cross_out[cross_order_pos[e]] for cross_order[e]): one compact array read in order, instead
+  // of five per-pair arrays whose lines are scattered over the range's pairs.
+  std::vector<int32_t> cross_order_pos;
+  std::vector<dem_detail::CrossOut> cross_out;
   std::vector<Vec3> halo;
   std::vector<Vec3> packed_f, packed_t;
   std::vector<uint8_t> packed_active;

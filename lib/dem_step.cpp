@@ -8,9 +8,9 @@
 // adds its force and torques straight into per-particle accumulators (acc_f, acc_t) of both
 // particles, so every particle sums its contacts in pair-key order. With several threads, each
 // owns a contiguous range of blocks; the pairs that reach into a later range are computed first
-// (phase 0, before a barrier, stored per pair) and then added by both owners at their place in
-// pair-key order, so results do not depend on the thread count nor on when the Verlet list was
-// rebuilt.
+// (phase 0, before a barrier; their outputs stored in compact arrays, in the order each owner reads
+// them) and then added by both owners at their place in pair-key order, so results do not depend
+// on the thread count nor on when the Verlet list was rebuilt.
 // The vector types are local to this file (inline functions of an anonymous namespace): the
 // AVX argument-passing ABI note of a build without AVX does not apply.
 #pragma GCC diagnostic ignored "-Wpsabi"
@@ -138,6 +138,8 @@ struct StepData {
   const int32_t* CPO;  // the cross pairs in the order they are computed (by i2): CPO[CS[t] .. CS[t + 1])
   const int32_t* XSO;  // slot of cross pair CPO[e] in the packed arrays
   const int32_t* CJO;  // halo slot of CPO[e]'s i2
+  const int32_t* CPP;  // position of CPO[e] in CP (j: CP[j] = CPO[e])
+  CrossOut* XO;        // the outputs of CP[j] that its own range adds, at j
   const int32_t* HS;   // particle p's halo slot (-1: none; nullptr with one thread)
   Vec3* HALO;          // position, velocity, spin of halo slot h at 3 h, 3 h + 1, 3 h + 2
   bool refill_halo;    // the halo is stale: each thread copies its own particles' slots first...
@@ -257,6 +259,8 @@ void DemEngineImpl::step_fused() {
   k.CPO = cross_order.data();
   k.XSO = cross_order_slot.data();
   k.CJO = cross_order_halo.data();
+  k.CPP = cross_order_pos.data();
+  k.XO = cross_out.data();
   k.HS = halo_slot.empty() ? nullptr : halo_slot.data();
   k.HALO = halo.data();
   int refilled = 0;

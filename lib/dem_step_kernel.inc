@@ -489,9 +489,15 @@ struct StepKernel : StepData {
   // pairs, each chunk's law into the thread's buffer `loc` and at once the chunk's sums in pair
   // order (pairs computed before the barrier from their per-pair outputs); then the integration of
   // the block and its reduction record.
-  // xl[0..xn): the range's cross pairs in pair order, xi the first not yet summed.
-  DEM_INLINE void finish_block(long b, int32_t p1, int32_t pre, const int32_t* xl, int32_t xn, int32_t& xi,
-                               int32_t* todo, ChunkOut& loc, double& mymax, long& myarg) const {
+  // xl[0..xn): the range's cross pairs in pair order, xi the first not yet summed; their outputs
+  // are xo[0..xn) (planned), or at the pairs (xo nullptr).
+  DEM_INLINE void add_cross(int32_t x, int32_t xi, const CrossOut* xo, int32_t p1, StressSums& ss) const {
+    if (!A[x]) return;
+    if (xo) add_pair(x, p1, xo[xi].f1, xo[xi].t1, Vec3::Zero(), xo[xi].br, xo[xi].id2, ss);  // i2 >= p1: no t2
+    else add_pair(x, p1, F1[x], T1[x], T2[x], BR[x], ID2[x], ss);
+  }
+  DEM_INLINE void finish_block(long b, int32_t p1, int32_t pre, const int32_t* xl, const CrossOut* xo, int32_t xn,
+                               int32_t& xi, int32_t* todo, ChunkOut& loc, double& mymax, long& myarg) const {
     const size_t q0 = b * kBlock, q1 = std::min(n, static_cast<size_t>((b + 1) * kBlock));
     BlockSums bs{};
     bs.bad_slot = -1;
@@ -505,14 +511,15 @@ struct StepKernel : StepData {
         // the chunk holds pairs computed before the barrier: every pair of it, in order
         int32_t e = 0;
         for (int32_t c = ca; c < cb; ++c) {
-          if (e < nt && todo[e] == c) {
+          if (xi < xn && xl[xi] == c) {
+            add_cross(c, xi++, xo, p1, ss);
+          } else if (e < nt && todo[e] == c) {
             if (A[c]) add_pair(c, p1, e, loc, ss);
             ++e;
           } else if (A[c]) {
             add_pair(c, p1, F1[c], T1[c], T2[c], BR[c], ID2[c], ss);
           }
         }
-        while (xi < xn && xl[xi] < cb) ++xi;
         continue;
       }
       // else the chunk's contacts are the computed ones and its cross pairs (computed before the
@@ -522,8 +529,7 @@ struct StepKernel : StepData {
         const int32_t x = xl[xi];
         for (; e < nt && todo[e] < x; ++e)
           if (A[todo[e]]) add_pair(todo[e], p1, e, loc, ss);
-        if (A[x]) add_pair(x, p1, F1[x], T1[x], T2[x], BR[x], ID2[x], ss);
-        ++xi;
+        add_cross(x, xi++, xo, p1, ss);
       }
       for (; e < nt; ++e)
         if (A[todo[e]]) add_pair(todo[e], p1, e, loc, ss);
@@ -608,23 +614,31 @@ struct StepKernel : StepData {
       const int32_t* order = planned ? CPO + CS[t] : list;
       for (int32_t e = 0; e < cnt; e += kChunk) {
         const int32_t m = std::min(kChunk, cnt - e);
-        const int32_t* halo = planned ? CJO + CS[t] + e : nullptr;
-        compute_todo(todo, select_listed(order + e, m, todo, halo, todo_halo), by_pair, nullptr, mymax, myarg,
-                     halo ? todo_halo : nullptr);
-        // what the owners of the later ranges add: packed in the order they read it
-        if (planned)
-          for (int32_t q = e; q < e + m; ++q) {
-            const int32_t c = order[q], slot = XSO[CS[t] + q];
-            // the owner of i2 read these lines in the last step: ask for them a few slots ahead
-            prefetch_for_write(XF + slot, kPrefetchSlots * sizeof(Vec3));
-            prefetch_for_write(XT + slot, kPrefetchSlots * sizeof(Vec3));
-            if ((slot & 63) == 0) prefetch_for_write(XA + slot, 64);
-            XA[slot] = A[c];
-            if (A[c]) {
-              XF[slot] = F1[c];
-              XT[slot] = T2[c];
-            }
-          }
+        if (!planned) {
+          compute_todo(todo, select_listed(order + e, m, todo), by_pair, nullptr, mymax, myarg);
+          continue;
+        }
+        // planned: the law into the chunk buffer, then its outputs where they are read: what the
+        // owners of the later ranges add, packed in the order they read it, and what this range
+        // adds, at the pair's place among its cross pairs
+        const int32_t* halo = CJO + CS[t] + e;
+        const int32_t nsel = select_listed(order + e, m, todo, halo, todo_halo);
+        compute_todo(todo, nsel, Outs{}, &loc, mymax, myarg, todo_halo);
+        int32_t done = 0;  // entries of todo (the chunk's computed pairs) passed
+        for (int32_t q = e; q < e + m; ++q) {
+          const int32_t c = order[q], slot = XSO[CS[t] + q];
+          const int32_t ce = done < nsel && todo[done] == c ? done++ : -1;  // its chunk entry
+          // the owner of i2 read these lines in the last step: ask for them a few slots ahead
+          prefetch_for_write(XF + slot, kPrefetchSlots * sizeof(Vec3));
+          prefetch_for_write(XT + slot, kPrefetchSlots * sizeof(Vec3));
+          if ((slot & 63) == 0) prefetch_for_write(XA + slot, 64);
+          XA[slot] = A[c];  // a pair the law did not compute is no contact
+          if (!A[c]) continue;
+          const Vec3 f = ChunkOut::at(loc.f1, ce);
+          XF[slot] = f;
+          XT[slot] = ChunkOut::at(loc.t2, ce);
+          XO[CPP[CS[t] + q]] = CrossOut{f, ChunkOut::at(loc.t1, ce), ChunkOut::at(loc.br, ce), loc.id2[ce]};
+        }
       }
       if (planned) pre = PRE[t];
       for (int32_t c = FP[p0]; c < pre; c += kChunk)
@@ -637,7 +651,8 @@ struct StepKernel : StepData {
       }
     }
     int32_t xi = 0;
-    for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, cnt, xi, todo, loc, mymax, myarg);
+    const CrossOut* xo = planned ? XO + CS[t] : nullptr;
+    for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, xo, cnt, xi, todo, loc, mymax, myarg);
     if (team > 1 && planned) TT[3 * t + 2] = omp_get_wtime();
   }
 };
