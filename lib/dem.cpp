@@ -45,6 +45,11 @@ void DemParams::declare(ConfigSchema& s) {
         "(pair by pair, the reference), or vector (vector8 where the CPU has AVX-512, else vector4); "
         "bitwise the same results",
         {"vector", "vector8", "vector4", "scalar"});
+  s.add(d, "cross_stores", &cross_stores,
+        "with several threads, how a thread writes what another core reads in the same step: cached "
+        "(ordinary stores), streaming (non-temporal stores to memory), or auto (the faster of the two in "
+        "measured step times); bitwise the same results",
+        {"auto", "cached", "streaming"});
   s.add(d, "min_particles", &min_particles, "",
         "the DEM stages refuse a state with fewer particles than this (a periodic sample needs many; the "
         "REV of the fidelity charts, thousands)",

@@ -84,6 +84,13 @@ struct DemParams {
   // vector8 where the CPU has AVX-512 (x86-64-v4) and vector4 elsewhere. All give bitwise the same
   // results.
   std::string kernel = "vector";
+  // How a thread writes what another core reads in the same step, with several threads (the halo
+  // and the packed cross-pair outputs): cached (ordinary stores: the reader takes the lines from
+  // the writer's cache, and the writer first waits to own lines the reader held), streaming
+  // (non-temporal stores to memory: the writer does not wait, the reader reads memory), or auto
+  // (the faster of the two in measured step times, tried again now and then: which one wins
+  // depends on how far apart the two cores are). Bitwise the same results; only the time differs.
+  std::string cross_stores = "auto";
   // A sample: the DEM stages (compress, relax, detach, triaxial) refuse a state with fewer particles.
   int64_t min_particles = 20;
 

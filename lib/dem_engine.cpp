@@ -278,6 +278,28 @@ void DemEngineImpl::balance_threads() {
   learn_balance();
 }
 
+bool DemEngineImpl::streaming_stores() const {
+  if (prm.cross_stores == "auto") return stores.mode == 1;
+  return prm.cross_stores == "streaming";
+}
+
+void DemEngineImpl::learn_stores(double step_seconds) {
+  if (prm.cross_stores != "auto") return;
+  StoreChooser& c = stores;
+  c.sum += step_seconds;
+  if (++c.steps < kStoreWindow) return;
+  const double mean = c.sum / static_cast<double>(c.steps);
+  c.estimate[c.mode] = c.known[c.mode] ? (1 - kStoreWeight) * c.estimate[c.mode] + kStoreWeight * mean : mean;
+  c.known[c.mode] = true;
+  c.sum = 0;
+  c.steps = 0;
+  ++c.windows;
+  const int best = c.estimate[1] < c.estimate[0] ? 1 : 0;
+  if (!c.known[0] || !c.known[1]) c.mode = c.known[0] ? 1 : 0;
+  else if (c.windows % kStoreRetry == 0) c.mode = 1 - best;
+  else c.mode = best;
+}
+
 void DemEngineImpl::learn_balance() {
   const auto pair_at = [this](long b) { return block_first_pair(b); };
   pre_pairs.assign(nt, 0);

@@ -93,6 +93,23 @@ class DemEngineImpl {
   std::vector<double> pre_extra, pre_base;
   std::vector<double> thread_times;  // per thread and step: start, barrier, end (omp_get_wtime)
   std::unique_ptr<StepTeam> step_team;  // the step's threads (made at the first step on several)
+  // dem.cross_stores = auto: the step's cross-core stores are streaming or cached, whichever gave
+  // the shorter steps. Each is run for windows of kStoreWindow steps; a window's mean step time
+  // updates that mode's estimate (weight kStoreWeight); the mode without an estimate runs next,
+  // else the one with the lower estimate, except that every kStoreRetry-th window runs the other
+  // (the cores' distance can change while a run goes on: a VM's vCPUs move). Time only.
+  static constexpr int64_t kStoreWindow = 64;
+  static constexpr int64_t kStoreRetry = 32;
+  static constexpr double kStoreWeight = 0.5;
+  struct StoreChooser {
+    double estimate[2] = {0, 0};  // mean step seconds: cached, streaming
+    bool known[2] = {false, false};
+    int mode = 0;                 // 1: streaming
+    double sum = 0;
+    int64_t steps = 0, windows = 0;
+  } stores;
+  bool streaming_stores() const;
+  void learn_stores(double step_seconds);
   // The halo is refilled from X, V, W by the owners of its particles at the start of the next step
   // (after each rebuild and at each run(): a caller may have changed the particles between runs).
   bool halo_stale = true;

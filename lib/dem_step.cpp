@@ -60,6 +60,17 @@ DEM_INLINE void prefetch_for_write(const void* p, size_t ahead) {
   const uintptr_t a = reinterpret_cast<uintptr_t>(p) + ahead;
   asm volatile("prefetchw (%0)" : : "r"(a));
 }
+// *p = v by non-temporal stores (dem.cross_stores = streaming): to memory through the core's
+// write-combining buffers, without owning the line first; the lines are written whole, in order.
+// An _mm_sfence() orders them before the barrier that lets another core read them.
+DEM_INLINE void stream_store(Vec3* p, const Vec3& v) {
+  long long b[3];
+  std::memcpy(b, v.data(), sizeof b);
+  long long* d = reinterpret_cast<long long*>(p->data());
+  _mm_stream_si64(d, b[0]);
+  _mm_stream_si64(d + 1, b[1]);
+  _mm_stream_si64(d + 2, b[2]);
+}
 
 // The law's outputs of one chunk (a thread's buffer, summed at once), by component, so that the
 // vector law stores a component of its four lanes with one store. Entry e belongs to the chunk's
@@ -142,6 +153,7 @@ struct StepData {
   CrossOut* XO;        // the outputs of CP[j] that its own range adds, at j
   const int32_t* HS;   // particle p's halo slot (-1: none; nullptr with one thread)
   Vec3* HALO;          // position, velocity, spin of halo slot h at 3 h, 3 h + 1, 3 h + 2
+  bool streaming;      // the halo and the packed slots by stream_store (dem.cross_stores)
   bool refill_halo;    // the halo is stale: each thread copies its own particles' slots first...
   int* refilled;       // ...and thread 0 sets *refilled when it did (a team of several)
   const int32_t* GS;   // particle p's packed slots: [GS[p], GS[p + 1])
@@ -282,8 +294,11 @@ void DemEngineImpl::step_fused() {
   k.need_stiffness = false;  // servo stiffness estimate, only for stress-controlled axes
   for (int a = 0; a < 3; ++a) k.need_stiffness = k.need_stiffness || st.servo.mode[a] == ServoMode::stress;
 
+  k.streaming = nt > 1 && streaming_stores();
+  const double t_run = omp_get_wtime();
   if (lanes == 8) k8::run_step(k, nt, tmax.data(), targ.data());
   else k4::run_step(k, nt, tmax.data(), targ.data());
+  if (nt > 1) learn_stores(omp_get_wtime() - t_run);
   if (refilled) halo_stale = false;
   double worst = -1;
   long warg = -1;

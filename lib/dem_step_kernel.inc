@@ -557,9 +557,15 @@ struct StepKernel : StepData {
   // is bitwise the same whenever it is computed, and the sums are taken in pair-key order: the
   // results do not depend on the thread count nor on RB and PRE.
   // Halo slot h := particle's position, velocity and spin. Its lines were read by another core in
-  // the last step: their ownership is asked for a few slots ahead.
+  // the last step: streamed to memory (streaming), or their ownership asked for a few slots ahead.
   DEM_INLINE void put_halo(int32_t slot, const Vec3& x, const Vec3& v, const Vec3& w) const {
     Vec3* h = HALO + 3 * static_cast<size_t>(slot);
+    if (streaming) {
+      stream_store(h, x);
+      stream_store(h + 1, v);
+      stream_store(h + 2, w);
+      return;
+    }
     prefetch_for_write(h, 3 * kPrefetchSlots * sizeof(Vec3));
     prefetch_for_write(h, 3 * kPrefetchSlots * sizeof(Vec3) + 64);
     h[0] = x;
@@ -604,6 +610,7 @@ struct StepKernel : StepData {
         // from their own caches, before anyone reads it
         for (int32_t p = p0; p < p1; ++p)
           if (HS[p] >= 0) put_halo(HS[p], X[p], V[p], W[p]);
+        if (streaming) _mm_sfence();
         barrier();
         if (t == 0) *refilled = 1;
       }
@@ -629,17 +636,26 @@ struct StepKernel : StepData {
           const int32_t c = order[q], slot = XSO[CS[t] + q];
           const int32_t ce = done < nsel && todo[done] == c ? done++ : -1;  // its chunk entry
           // the owner of i2 read these lines in the last step: ask for them a few slots ahead
-          prefetch_for_write(XF + slot, kPrefetchSlots * sizeof(Vec3));
-          prefetch_for_write(XT + slot, kPrefetchSlots * sizeof(Vec3));
           if ((slot & 63) == 0) prefetch_for_write(XA + slot, 64);
           XA[slot] = A[c];  // a pair the law did not compute is no contact
+          if (streaming) {
+            // every slot written, so that the lines go out whole (a non-contact's is never read)
+            stream_store(XF + slot, A[c] ? ChunkOut::at(loc.f1, ce) : Vec3::Zero());
+            stream_store(XT + slot, A[c] ? ChunkOut::at(loc.t2, ce) : Vec3::Zero());
+          } else {
+            prefetch_for_write(XF + slot, kPrefetchSlots * sizeof(Vec3));
+            prefetch_for_write(XT + slot, kPrefetchSlots * sizeof(Vec3));
+          }
           if (!A[c]) continue;
           const Vec3 f = ChunkOut::at(loc.f1, ce);
-          XF[slot] = f;
-          XT[slot] = ChunkOut::at(loc.t2, ce);
+          if (!streaming) {
+            XF[slot] = f;
+            XT[slot] = ChunkOut::at(loc.t2, ce);
+          }
           XO[CPP[CS[t] + q]] = CrossOut{f, ChunkOut::at(loc.t1, ce), ChunkOut::at(loc.br, ce), loc.id2[ce]};
         }
       }
+      if (streaming) _mm_sfence();  // the packed slots before the barrier
       if (planned) pre = PRE[t];
       for (int32_t c = FP[p0]; c < pre; c += kChunk)
         compute_todo(todo, select_own(c, std::min(pre, c + kChunk), p1, todo), by_pair, nullptr, mymax, myarg);
@@ -653,6 +669,7 @@ struct StepKernel : StepData {
     int32_t xi = 0;
     const CrossOut* xo = planned ? XO + CS[t] : nullptr;
     for (long b = b0; b < b1; ++b) finish_block(b, p1, pre, list, xo, cnt, xi, todo, loc, mymax, myarg);
+    if (streaming) _mm_sfence();  // the halo before the end of the step
     if (team > 1 && planned) TT[3 * t + 2] = omp_get_wtime();
   }
 };

@@ -8,6 +8,8 @@
 // cache line takes from one thread to the other (handoff_ns), which the pairs across the threads'
 // ranges pay.
 // BENCH_KERNEL=<k> sets the contact law's kernel (dem.kernel: vector, vector8, vector4, scalar);
+// BENCH_STORES=<m> how the threads write what the other core reads (dem.cross_stores: auto, cached,
+// streaming);
 // BENCH_ROUNDS=<k> (default 3): k rounds of a 1-thread and a 2-thread run, alternating, so that the
 // ratio is taken side by side on a shared machine, whose load changes within minutes; the table gives
 // the medians of the rounds and the ratios' range.
@@ -201,6 +203,8 @@ Result time_it(const State& s0, int threads, int64_t k) {
   if (const char* t = std::getenv("BENCH_SKIN")) p.verlet_skin = std::atof(t);
   // BENCH_KERNEL=<vector|vector8|vector4|scalar>: the contact law's kernel (dem.kernel), to chart its cost
   if (const char* t = std::getenv("BENCH_KERNEL")) p.kernel = t;
+  // BENCH_STORES=<auto|cached|streaming>: the cross-core stores (dem.cross_stores), to chart their cost
+  if (const char* t = std::getenv("BENCH_STORES")) p.cross_stores = t;
   ServoParams sp;
   DemEngine e(s, p, sp, threads);
   e.run(50);  // warm up: contacts form

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <cstdio>
+#include <tuple>
 #include <omp.h>
 #include <Eigen/Geometry>
 
@@ -666,9 +667,11 @@ TEST(DemServo, MixedAxesTriaxialLoading) {
 // sliding, capped rolling and capped twisting moments, and a second law with cohesion under
 // extension (bonded contacts in tension, broken bonds).
 static State kernel_run(const State& s0, DemParams p, const std::string& kernel, int threads, double rate,
-                        std::vector<ParticleContactSummary>* summaries = nullptr) {
+                        std::vector<ParticleContactSummary>* summaries = nullptr,
+                        const std::string& cross_stores = "auto") {
   State s = s0;
   p.kernel = kernel;
+  p.cross_stores = cross_stores;
   ServoParams sp;
   sp.max_strain_rate = 200;
   DemEngine e(s, p, sp, threads);
@@ -708,15 +711,19 @@ TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
   for (const auto& [p, rate] : {std::make_pair(twist, -20.0), std::make_pair(coh, 20.0)}) {
     std::vector<ParticleContactSummary> ref_sum, sum;
     const State ref = kernel_run(s0, p, "scalar", 1, rate, &ref_sum);
-    std::vector<std::pair<std::string, int>> runs;
+    // (kernel, threads, dem.cross_stores); auto runs both store modes in 800 steps (windows of 64)
+    std::vector<std::tuple<std::string, int, std::string>> runs;
     for (const std::string k : {"vector4", "vector8", "vector"})
       if (dem_kernel_available(k))
-        for (int threads = 1; threads <= 3; ++threads) runs.emplace_back(k, threads);
-    runs.emplace_back("scalar", 2);
+        for (int threads = 1; threads <= 3; ++threads) runs.emplace_back(k, threads, "auto");
+    runs.emplace_back("scalar", 2, "auto");
+    for (const std::string stores : {"cached", "streaming"})
+      for (int threads = 2; threads <= 3; ++threads) runs.emplace_back("vector", threads, stores);
     if (!dem_kernel_available("vector8")) std::printf("this CPU has no AVX-512: kernel vector8 not checked\n");
-    for (const auto& [kernel, threads] : runs) {
-      SCOPED_TRACE(kernel + " kernel, " + std::to_string(threads) + " threads, cohesion " + std::to_string(p.cohesion));
-      const State s = kernel_run(s0, p, kernel, threads, rate, &sum);
+    for (const auto& [kernel, threads, stores] : runs) {
+      SCOPED_TRACE(kernel + " kernel, " + std::to_string(threads) + " threads, cross_stores " + stores + ", cohesion " +
+                   std::to_string(p.cohesion));
+      const State s = kernel_run(s0, p, kernel, threads, rate, &sum, stores);
       expect_bitwise_equal(ref, s);
       // the observables of the last step: every contact's force (summaries, unbalanced force)
       EXPECT_EQ(ref.unbalanced_force, s.unbalanced_force);
