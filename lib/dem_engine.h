@@ -74,12 +74,13 @@ class DemEngineImpl {
   std::vector<PairKey> key;
   std::vector<uint8_t> active;
   // f1: force on particle 1 of each contact, complete after the last step of run() (keep_forces);
-  // on other steps only for the pairs whose sums are added after the barrier
+  // on other steps only for the own pairs computed before the barrier (t1, t2, branch and
+  // branch_inv_d2 too; a planned step's cross pairs go to cross_out and the packed slots)
   std::vector<Vec3> shear, roll, f1, t1, t2, branch;
   bool keep_forces = true;
   std::vector<double> twist;           // twisting moment on particle 1 along n (scalar, N m)
   std::vector<double> kn, kr;
-  std::vector<double> branch_inv_d2;   // 1/|branch|^2 of the phase-0 pairs
+  std::vector<double> branch_inv_d2;   // 1/|branch|^2 of the pairs computed before the barrier
   std::vector<int32_t> adj_start, adj;  // per particle p: the pairs where p is i2, in key order
   std::vector<int32_t> first_pair;      // pairs of particle p as i1: [first_pair[p], first_pair[p+1])
   // The threads' work (dem_step.cpp). At each rebuild: thread t steps the blocks
