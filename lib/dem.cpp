@@ -159,6 +159,7 @@ const Mat3& DemEngine::stress() const { return impl_->stress; }
 double DemEngine::unbalanced_force() const { return impl_->unbalanced_force(); }
 size_t DemEngine::contact_count() const { return impl_->n_contacts; }
 double DemEngine::kinetic_energy() const { return impl_->kinetic(); }
+double DemEngine::work_input() const { return impl_->work_in; }
 
 ParticleContactSummary DemEngine::particle_contacts(size_t slot) const {
   if (slot >= state_.particles.size()) throw UsageError("dem: particle slot out of range");

@@ -193,6 +193,9 @@ class DemEngine {
   size_t contact_count() const;        // active contacts
   double contacts_per_particle() const { return state_.particles.size() ? 2.0 * contact_count() / state_.particles.size() : 0; }
   double kinetic_energy() const;       // J, fluctuation velocities, translation + rotation
+  // J: the work put in since the engine started (each step's boundary work plus external forces'
+  // work, when positive), the blow-up check's allowance
+  double work_input() const;
   double time_step() const { return state_.time_step; }
   ParticleContactSummary particle_contacts(size_t slot) const;
   std::vector<ParticleContactSummary> all_particle_contacts() const;

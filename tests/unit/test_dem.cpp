@@ -453,6 +453,35 @@ TEST(DemExternal, UniformForceMeanRemovedGivesNoDrift) {
   EXPECT_GT(q[2] / m, 0.3 * vcm_without);
 }
 
+// External forces on 1-3 threads: the same states and the same work input to the bit (the
+// external work is summed block by block in particle order, whatever thread owns a block).
+static State kernel_sample();
+TEST(DemExternal, WorkInputBitwiseEqualOnOneToThreeThreads) {
+  const State s0 = kernel_sample();
+  std::vector<Vec3> f(s0.particles.size());
+  for (size_t i = 0; i < f.size(); ++i)
+    f[i] = 1e-4 * Vec3(std::sin(0.7 * i), std::cos(1.3 * i), std::sin(2.1 * i + 0.5));
+  State ref;
+  double ref_work = 0;
+  for (int threads = 1; threads <= 3; ++threads) {
+    SCOPED_TRACE(std::to_string(threads) + " threads");
+    State s = s0;
+    DemEngine e(s, DemParams{}, fast_servo(), threads);
+    e.set_external_forces(&f, false);
+    e.run(300);
+    e.sync_to_state();
+    EXPECT_GT(e.work_input(), 0);
+    if (threads == 1) {
+      ref = s;
+      ref_work = e.work_input();
+      continue;
+    }
+    expect_bitwise_equal(ref, s);
+    const double w = e.work_input();
+    EXPECT_EQ(0, std::memcmp(&ref_work, &w, sizeof w)) << w << " against " << ref_work << " on one thread";
+  }
+}
+
 TEST(DemLaw, RollingMomentOpposesRelativeRotation) {
   const double r = 1e-4, dn = 1e-6;
   State s = two_spheres(Vec3(2e-3, 2e-3, 2e-3), Vec3(1e-3, 1e-3, 1e-3), Vec3(1e-3 + 2 * r - dn, 1e-3, 1e-3), r);
