@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstring>
 #include <cstdio>
-#include <tuple>
 #include <omp.h>
 #include <Eigen/Geometry>
 
@@ -740,19 +739,16 @@ TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
   for (const auto& [p, rate] : {std::make_pair(twist, -20.0), std::make_pair(coh, 20.0)}) {
     std::vector<ParticleContactSummary> ref_sum, sum;
     const State ref = kernel_run(s0, p, "scalar", 1, rate, &ref_sum);
-    // (kernel, threads, dem.cross_stores); auto runs both store modes in 800 steps (windows of 64)
-    std::vector<std::tuple<std::string, int, std::string>> runs;
+    // (kernel, threads); dem.cross_stores auto runs both store modes in 800 steps (windows of 64)
+    std::vector<std::pair<std::string, int>> runs;
     for (const std::string k : {"vector4", "vector8", "vector"})
       if (dem_kernel_available(k))
-        for (int threads = 1; threads <= 3; ++threads) runs.emplace_back(k, threads, "auto");
-    runs.emplace_back("scalar", 2, "auto");
-    for (const std::string stores : {"cached", "streaming"})
-      for (int threads = 2; threads <= 3; ++threads) runs.emplace_back("vector", threads, stores);
+        for (int threads = 1; threads <= 3; ++threads) runs.emplace_back(k, threads);
+    runs.emplace_back("scalar", 2);
     if (!dem_kernel_available("vector8")) std::printf("this CPU has no AVX-512: kernel vector8 not checked\n");
-    for (const auto& [kernel, threads, stores] : runs) {
-      SCOPED_TRACE(kernel + " kernel, " + std::to_string(threads) + " threads, cross_stores " + stores + ", cohesion " +
-                   std::to_string(p.cohesion));
-      const State s = kernel_run(s0, p, kernel, threads, rate, &sum, stores);
+    for (const auto& [kernel, threads] : runs) {
+      SCOPED_TRACE(kernel + " kernel, " + std::to_string(threads) + " threads, cohesion " + std::to_string(p.cohesion));
+      const State s = kernel_run(s0, p, kernel, threads, rate, &sum);
       expect_bitwise_equal(ref, s);
       // the observables of the last step: every contact's force (summaries, unbalanced force)
       EXPECT_EQ(ref.unbalanced_force, s.unbalanced_force);
@@ -785,6 +781,26 @@ TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
       EXPECT_GT(tension, 10);
     }
   }
+}
+
+// dem.cross_stores cached and streaming (each mode alone; auto switches between them above) on two
+// and three threads: the states and the contact summaries of one thread, to the bit.
+TEST(DemKernel, CrossStoresBitwiseEqual) {
+  const State s0 = kernel_sample();
+  DemParams p;
+  p.rolling_friction = 0.05;
+  p.twisting_stiffness = 2;
+  std::vector<ParticleContactSummary> ref_sum, sum;
+  const State ref = kernel_run(s0, p, "vector", 1, -20.0, &ref_sum);
+  for (const std::string stores : {"cached", "streaming"})
+    for (int threads = 2; threads <= 3; ++threads) {
+      SCOPED_TRACE("cross_stores " + stores + ", " + std::to_string(threads) + " threads");
+      const State s = kernel_run(s0, p, "vector", threads, -20.0, &sum, stores);
+      expect_bitwise_equal(ref, s);
+      ASSERT_EQ(ref_sum.size(), sum.size());
+      for (size_t i = 0; i < sum.size(); ++i)
+        EXPECT_EQ(0, std::memcmp(ref_sum[i].force_sum.data(), sum[i].force_sum.data(), sizeof(Vec3))) << "particle " << i;
+    }
 }
 
 // A team smaller than the engine planned for (here: run from inside an inactive nested region, so
