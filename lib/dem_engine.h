@@ -33,7 +33,6 @@ constexpr int64_t kEnergyCheckEvery = 100;
 
 std::string fmt(double v);  // 6 significant digits, for messages
 
-// Per-block sums of one step, reduced in block order (thread-independent).
 // A cross pair's outputs that its own range adds after the barrier (force and torque on its i1,
 // branch, 1/|branch|^2), stored by its computer before the barrier in the range's pair order.
 struct CrossOut {
@@ -41,6 +40,7 @@ struct CrossOut {
   double id2;
 };
 
+// Per-block sums of one step, reduced in block order (thread-independent).
 struct BlockSums {
   double sigma[9];
   double stiff[3];

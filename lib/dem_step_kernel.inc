@@ -638,21 +638,21 @@ struct StepKernel : StepData {
           // the owner of i2 read these lines in the last step: ask for them a few slots ahead
           if ((slot & 63) == 0) prefetch_for_write(XA + slot, 64);
           XA[slot] = A[c];  // a pair the law did not compute is no contact
+          const Vec3 f = A[c] ? ChunkOut::at(loc.f1, ce) : Vec3::Zero();
+          const Vec3 t2 = A[c] ? ChunkOut::at(loc.t2, ce) : Vec3::Zero();
           if (streaming) {
             // every slot written, so that the lines go out whole (a non-contact's is never read)
-            stream_store(XF + slot, A[c] ? ChunkOut::at(loc.f1, ce) : Vec3::Zero());
-            stream_store(XT + slot, A[c] ? ChunkOut::at(loc.t2, ce) : Vec3::Zero());
+            stream_store(XF + slot, f);
+            stream_store(XT + slot, t2);
           } else {
             prefetch_for_write(XF + slot, kPrefetchSlots * sizeof(Vec3));
             prefetch_for_write(XT + slot, kPrefetchSlots * sizeof(Vec3));
+            if (A[c]) {
+              XF[slot] = f;
+              XT[slot] = t2;
+            }
           }
-          if (!A[c]) continue;
-          const Vec3 f = ChunkOut::at(loc.f1, ce);
-          if (!streaming) {
-            XF[slot] = f;
-            XT[slot] = ChunkOut::at(loc.t2, ce);
-          }
-          XO[CPP[CS[t] + q]] = CrossOut{f, ChunkOut::at(loc.t1, ce), ChunkOut::at(loc.br, ce), loc.id2[ce]};
+          if (A[c]) XO[CPP[CS[t] + q]] = CrossOut{f, ChunkOut::at(loc.t1, ce), ChunkOut::at(loc.br, ce), loc.id2[ce]};
         }
       }
       if (streaming) _mm_sfence();  // the packed slots before the barrier

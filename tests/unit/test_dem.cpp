@@ -714,16 +714,18 @@ static State kernel_run(const State& s0, DemParams p, const std::string& kernel,
 }
 
 // The kernels' sample: 1,200 spheres compressed to 1e5 Pa on one thread (five blocks of particles).
+// Made once and copied to each test that uses it.
 static State kernel_sample() {
-  State s0 = random_loose_packing(1200, 2e-4, 6e-4, 0.52, 7);
-  {
+  static const State sample = [] {
+    State s0 = random_loose_packing(1200, 2e-4, 6e-4, 0.52, 7);
     DemParams p;
     DemEngine e(s0, p, fast_servo(), 1);  // works on s0 in place
     e.set_isotropic_stress_goal(1e5);
     e.run(3000);
     e.sync_to_state();
-  }
-  return s0;
+    return s0;
+  }();
+  return sample;
 }
 
 TEST(DemKernel, VectorAndScalarKernelsAndThreadCountsBitwiseEqual) {
